@@ -1,0 +1,1 @@
+"""Joint-level control models used by the mock drivers and the dispatcher."""

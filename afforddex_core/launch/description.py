@@ -1,0 +1,138 @@
+"""Launch descriptions: which nodes to start, each as its own process.
+
+A launch file is YAML:
+
+    nodes:
+      - name: mock_gen3_driver          # ROS node name (also the output prefix)
+        executable: mock_gen3_driver    # a console script of an installed package
+        namespace: ""                   # optional
+        parameters: [../params/mock_hardware.yaml, {rate_hz: 200.0}]
+        remappings: {/joint_states: /arm/joint_states}
+        respawn: false                  # restart it when it dies
+        respawn_delay_s: 1.0
+        max_respawns: 5                 # 0 = no limit
+        exit_ends_launch: false         # when it exits, stop the launch with its status
+        env: {SOME_VAR: value}
+
+Relative parameter files are relative to the launch file's folder.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+_NODE_KEYS = {
+    "name", "executable", "namespace", "parameters", "remappings", "respawn",
+    "respawn_delay_s", "max_respawns", "exit_ends_launch", "env", "args",
+}
+
+
+class LaunchFileError(ValueError):
+    """The launch description is malformed; the message names the node and field."""
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    name: str
+    executable: str
+    namespace: str = ""
+    parameter_files: tuple[Path, ...] = ()
+    inline_parameters: dict[str, Any] = field(default_factory=dict)
+    remappings: tuple[tuple[str, str], ...] = ()
+    respawn: bool = False
+    respawn_delay_s: float = 1.0
+    max_respawns: int = 5
+    exit_ends_launch: bool = False
+    env: dict[str, str] = field(default_factory=dict)
+    args: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class LaunchDescription:
+    nodes: tuple[NodeSpec, ...]
+    source: Path | None = None
+
+
+def _node(raw: Any, index: int, base: Path) -> NodeSpec:
+    where = f"nodes[{index}]"
+    if not isinstance(raw, dict):
+        raise LaunchFileError(f"{where} must be a mapping, got {type(raw).__name__}")
+    extra = set(raw) - _NODE_KEYS
+    if extra:
+        raise LaunchFileError(f"{where}: unknown keys {sorted(extra)}; allowed: {sorted(_NODE_KEYS)}")
+    for key in ("name", "executable"):
+        if not isinstance(raw.get(key), str) or not raw[key]:
+            raise LaunchFileError(f"{where}: '{key}' must be a non-empty string")
+    where = f"node '{raw['name']}'"
+    params = raw.get("parameters", [])
+    params = [params] if isinstance(params, (str, dict)) else params
+    if not isinstance(params, list):
+        raise LaunchFileError(f"{where}: 'parameters' must be a file, a mapping or a list of them")
+    files: list[Path] = []
+    inline: dict[str, Any] = {}
+    for p in params:
+        if isinstance(p, str):
+            path = (base / p).resolve() if not Path(p).is_absolute() else Path(p)
+            if not path.is_file():
+                raise LaunchFileError(f"{where}: parameter file {path} does not exist")
+            files.append(path)
+        elif isinstance(p, dict):
+            inline.update(p)
+        else:
+            raise LaunchFileError(f"{where}: parameter entry {p!r} is neither a file nor a mapping")
+    remaps = raw.get("remappings", {}) or {}
+    if not isinstance(remaps, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in remaps.items()):
+        raise LaunchFileError(f"{where}: 'remappings' must map topic names to topic names")
+    env = raw.get("env", {}) or {}
+    if not isinstance(env, dict):
+        raise LaunchFileError(f"{where}: 'env' must be a mapping")
+    args = raw.get("args", []) or []
+    if not isinstance(args, list):
+        raise LaunchFileError(f"{where}: 'args' must be a list")
+    delay = raw.get("respawn_delay_s", 1.0)
+    max_respawns = raw.get("max_respawns", 5)
+    if not isinstance(delay, (int, float)) or delay < 0:
+        raise LaunchFileError(f"{where}: 'respawn_delay_s' must be a number >= 0")
+    if not isinstance(max_respawns, int) or max_respawns < 0:
+        raise LaunchFileError(f"{where}: 'max_respawns' must be an integer >= 0")
+    return NodeSpec(
+        name=raw["name"],
+        executable=raw["executable"],
+        namespace=str(raw.get("namespace", "") or ""),
+        parameter_files=tuple(files),
+        inline_parameters=inline,
+        remappings=tuple(remaps.items()),
+        respawn=bool(raw.get("respawn", False)),
+        respawn_delay_s=float(delay),
+        max_respawns=max_respawns,
+        exit_ends_launch=bool(raw.get("exit_ends_launch", False)),
+        env={str(k): str(v) for k, v in env.items()},
+        args=tuple(str(a) for a in args),
+    )
+
+
+def parse_launch(data: Any, base: Path) -> LaunchDescription:
+    if not isinstance(data, dict) or not isinstance(data.get("nodes"), list) or not data["nodes"]:
+        raise LaunchFileError("a launch file needs a non-empty 'nodes' list")
+    nodes = tuple(_node(raw, i, base) for i, raw in enumerate(data["nodes"]))
+    names = [n.namespace + "/" + n.name for n in nodes]
+    dupes = sorted({n for n in names if names.count(n) > 1})
+    if dupes:
+        raise LaunchFileError(f"node names must be unique, repeated: {dupes}")
+    return LaunchDescription(nodes=nodes)
+
+
+def load_launch_file(path: str | Path) -> LaunchDescription:
+    path = Path(path)
+    if not path.is_file():
+        raise LaunchFileError(f"launch file {path} does not exist")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise LaunchFileError(f"launch file {path} is not valid YAML: {exc}") from exc
+    desc = parse_launch(data, path.parent.resolve())
+    return LaunchDescription(nodes=desc.nodes, source=path.resolve())

@@ -1,0 +1,33 @@
+"""The shared main loop of every AffordDex node: init, spin, clean shutdown."""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+
+def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Create the node, spin until SIGINT/SIGTERM or an exit request, and shut down cleanly."""
+    rclpy.init(args=sys.argv if args is None else args)
+    node = None
+    code = 0
+    try:
+        node = factory()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except SystemExit as exc:  # a node may end itself (fault injection, fatal config)
+        code = int(exc.code) if isinstance(exc.code, int) else 1
+    except Exception as exc:  # configuration errors: say what, exit non-zero
+        print(f"fatal: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+        code = 2
+    finally:
+        if node is not None:
+            code = getattr(node, "exit_code", None) or code
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,55 @@
+"""Declare ROS parameters with full descriptors (type, description, range)."""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.node import Node
+
+_TYPES = {
+    bool: ParameterType.PARAMETER_BOOL,
+    int: ParameterType.PARAMETER_INTEGER,
+    float: ParameterType.PARAMETER_DOUBLE,
+    str: ParameterType.PARAMETER_STRING,
+}
+_ARRAY_TYPES = {
+    bool: ParameterType.PARAMETER_BOOL_ARRAY,
+    int: ParameterType.PARAMETER_INTEGER_ARRAY,
+    float: ParameterType.PARAMETER_DOUBLE_ARRAY,
+    str: ParameterType.PARAMETER_STRING_ARRAY,
+}
+
+
+def _type_of(default: Any, element: type | None) -> int:
+    if isinstance(default, (list, tuple)):
+        kind = element or (type(default[0]) if default else float)
+        return _ARRAY_TYPES[kind]
+    return _TYPES[type(default)]
+
+
+def declare(
+    node: Node,
+    name: str,
+    default: Any,
+    description: str,
+    *,
+    low: float | int | None = None,
+    high: float | int | None = None,
+    read_only: bool = False,
+    element: type | None = None,
+) -> Any:
+    """Declare `name` with a typed descriptor and an optional [low, high] range; return its value."""
+    ptype = _type_of(default, element)
+    desc = ParameterDescriptor(name=name, type=ptype, description=description, read_only=read_only)
+    if low is not None and high is not None:
+        if ptype == ParameterType.PARAMETER_INTEGER:
+            desc.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=0)]
+        elif ptype == ParameterType.PARAMETER_DOUBLE:
+            desc.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)]
+    value = list(default) if isinstance(default, tuple) else default
+    return node.declare_parameter(name, value, desc).value
+
+
+def float_list(values: Sequence[float]) -> list[float]:
+    return [float(v) for v in values]

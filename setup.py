@@ -1,0 +1,46 @@
+"""ament_python package `afforddex`: afforddex_core (no ROS) and afforddex_ros (nodes)."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "afforddex"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    description="Open-set, language-guided dexterous grasping for a LEAP Hand on a Kinova Gen3 (ROS 2 Jazzy)",
+    license="Apache-2.0",
+    python_requires=">=3.10",
+    packages=find_packages(include=["afforddex_core", "afforddex_core.*", "afforddex_ros", "afforddex_ros.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/launch", sorted(glob("launch/*.py") + glob("launch/*.yaml"))),
+        (f"share/{PACKAGE}/params", sorted(glob("params/*.yaml"))),
+    ],
+    # Pinned; ROS 2 itself (rclpy, message packages, afforddex_msgs) comes from
+    # the ROS 2 Jazzy wheels or a ROS installation and is listed in package.xml.
+    install_requires=[
+        "numpy==2.2.6",
+        "PyYAML==6.0.4",
+        "typer==0.29.3",
+        "rich==15.0.0",
+        "torch==2.13.0",
+    ],
+    extras_require={
+        "test": [
+            "pytest==9.2.0",
+            "pytest-timeout==2.4.0",
+            "colcon-common-extensions==0.3.0",
+        ],
+    },
+    zip_safe=True,
+    entry_points={
+        "console_scripts": [
+            "afforddex = afforddex_ros.cli:main",
+            "mock_gen3_driver = afforddex_ros.mock_gen3_driver:main",
+            "mock_leap_driver = afforddex_ros.mock_leap_driver:main",
+        ],
+    },
+)
