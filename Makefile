@@ -1,0 +1,57 @@
+# AffordDex: two commands on a fresh machine.
+#   make demo   set everything up (once), then run the end-to-end demo
+#   make test   set everything up (once), then run the test suite
+# Set-up is incremental: a re-run with nothing changed does no installing.
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+PIP    := $(PY) -m pip
+STAMPS := .stamps
+SYSTEM_PACKAGES := cmake g++ make libusb-1.0-0
+PYTEST_ARGS ?=
+
+MSG_SOURCES := $(shell find msg_defs/msg msg_defs/srv msg_defs/action -type f) msg_defs/CMakeLists.txt msg_defs/package.xml msg_defs/pyproject.toml
+
+.PHONY: demo test setup clean msgs-wheel
+demo: setup
+	$(VENV)/bin/afforddex demo
+
+test: setup
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+setup: $(STAMPS)/package
+
+$(STAMPS)/system:
+	@PYTHON=$(PYTHON) SYSTEM_PACKAGES="$(SYSTEM_PACKAGES)" sh tools/ensure_system.sh
+	@mkdir -p $(STAMPS) && touch $@
+
+$(STAMPS)/venv: $(STAMPS)/system
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install -q --upgrade "pip==26.3" "setuptools==79.0.1" "wheel==0.45.1"
+	@touch $@
+
+# Build requirements of msg_defs live in its pyproject.toml; they go into the
+# venv so that both the wheel build and a colcon build can use them.
+$(STAMPS)/build-deps: $(STAMPS)/venv msg_defs/pyproject.toml
+	$(PIP) install -q $$($(PY) tools/build_requirements.py msg_defs/pyproject.toml)
+	@touch $@
+
+$(STAMPS)/msgs: $(STAMPS)/build-deps $(MSG_SOURCES)
+	@echo "building afforddex_msgs (msg_defs) as a wheel"
+	@start=$$(date +%s); \
+	$(PIP) wheel -q --no-deps --no-build-isolation -w $(STAMPS)/wheels ./msg_defs && \
+	$(PIP) install -q --no-deps --force-reinstall $(STAMPS)/wheels/afforddex_msgs-*.whl && \
+	echo "afforddex_msgs wheel built and installed in $$(( $$(date +%s) - start )) s"
+	@touch $@
+
+$(STAMPS)/package: $(STAMPS)/msgs setup.py setup.cfg package.xml
+	$(PIP) install -q "torch==2.13.0"
+	$(PIP) install -q -e ".[test]" --no-build-isolation
+	@touch $@
+
+msgs-wheel: $(STAMPS)/build-deps
+	@rm -f $(STAMPS)/msgs && $(MAKE) --no-print-directory $(STAMPS)/msgs
+
+clean:
+	rm -rf $(VENV) $(STAMPS) msg_defs/build build install log *.egg-info
