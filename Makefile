@@ -45,8 +45,8 @@ $(STAMPS)/msgs: $(STAMPS)/build-deps $(MSG_SOURCES)
 	echo "afforddex_msgs wheel built and installed in $$(( $$(date +%s) - start )) s"
 	@touch $@
 
-$(STAMPS)/package: $(STAMPS)/msgs setup.py setup.cfg package.xml
-	$(PIP) install -q "torch==2.13.0"
+$(STAMPS)/package: $(STAMPS)/msgs setup.py setup.cfg package.xml requirements/ros-jazzy.txt
+	$(PIP) install -q -r requirements/ros-jazzy.txt "torch==2.13.0"
 	$(PIP) install -q -e ".[test]" --no-build-isolation
 	@touch $@
 

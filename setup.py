@@ -33,6 +33,7 @@ setup(
             "pytest==9.2.0",
             "pytest-timeout==2.4.0",
             "colcon-common-extensions==0.3.0",
+            "ros-jazzy-domain-coordinator==0.12.0",
         ],
     },
     zip_safe=True,

@@ -1,0 +1,121 @@
+"""`afforddex launch`: separate processes, prefixed output, signals, deaths, respawn."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from afforddex_core.launch import LaunchFileError, load_launch_file
+from afforddex_core.launch.description import parse_launch
+from ros_fixtures import PARAMS, driver, wait_for
+
+
+def alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(") ", 1)[1][0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def both_drivers():
+    return [driver("mock_gen3_driver"), driver("mock_leap_driver")]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_signal_stops_every_child_and_leaves_none_behind(launch, sig):
+    lp = launch(both_drivers())
+    pids = wait_for(lambda: len(p := lp.child_pids()) == 2 and p, 20, "two children")
+    wait_for(lambda: "mock LEAP hand ready" in lp.output() and "mock Gen3 ready" in lp.output(), 30, "nodes ready")
+    assert len(set(pids.values()) | {lp.proc.pid}) == 3, "each node runs in its own process"
+    assert lp.stop(sig) == 0
+    for name, pid in pids.items():
+        assert not alive(pid), f"{name} (pid {pid}) is still running after {sig.name}"
+    out = lp.output()
+    assert "[mock_gen3_driver] " in out and "[mock_leap_driver] " in out, "output is prefixed with node names"
+    assert "all nodes stopped" in out
+
+
+def test_children_die_with_a_killed_launcher(launch):
+    lp = launch(both_drivers())
+    pids = wait_for(lambda: len(p := lp.child_pids()) == 2 and p, 20, "two children")
+    lp.stop(signal.SIGKILL)
+    wait_for(lambda: not any(alive(p) for p in pids.values()), 15, "orphaned nodes to exit")
+
+
+def test_an_unexpected_death_stops_the_launch_with_non_zero_status(launch):
+    lp = launch([driver("mock_gen3_driver", fault_crash_after_s=1.0), driver("mock_leap_driver")])
+    pids = wait_for(lambda: len(p := lp.child_pids()) == 2 and p, 20, "two children")
+    code = lp.proc.wait(timeout=30)
+    assert code != 0
+    assert "mock_gen3_driver died unexpectedly with status 1" in lp.output()
+    assert not any(alive(p) for p in pids.values())
+
+
+def test_respawn_restarts_a_dying_node_up_to_its_limit(launch):
+    node = driver("mock_leap_driver", fault_crash_after_s=0.5)
+    node.update(respawn=True, respawn_delay_s=0.2, max_respawns=2)
+    lp = launch([node])
+    code = lp.proc.wait(timeout=60)
+    out = lp.output()
+    assert out.count("[launch] started mock_leap_driver") == 3, out
+    assert "respawn 2" in out and code != 0
+
+
+def test_exit_ends_launch_returns_that_nodes_status(launch):
+    node = driver("mock_gen3_driver", fault_crash_after_s=0.5)
+    node["exit_ends_launch"] = True
+    lp = launch([node, driver("mock_leap_driver")])
+    assert lp.proc.wait(timeout=30) == 1
+    assert "mock_gen3_driver exited with status 1" in lp.output()
+
+
+def test_remappings_and_inline_parameters_reach_the_node(launch, probe):
+    from sensor_msgs.msg import JointState
+
+    node = driver("mock_leap_driver", rate_hz=20.0)
+    node["remappings"] = {"/leap_hand/joint_states": "/remapped/hand_states"}
+    launch([node])
+    probe.collect(JointState, "/remapped/hand_states")
+    wait_for(lambda: len(probe.messages("/remapped/hand_states")) >= 10, 20, "states on the remapped topic")
+    stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in probe.messages("/remapped/hand_states")]
+    period = (stamps[-1] - stamps[0]) / (len(stamps) - 1)
+    assert abs(period - 0.05) < 0.01, f"inline rate_hz=20 should give 50 ms, got {period * 1e3:.1f} ms"
+
+
+@pytest.mark.parametrize(
+    "data, message",
+    [
+        ({}, "non-empty 'nodes' list"),
+        ({"nodes": [{"name": "a"}]}, "'executable' must be a non-empty string"),
+        ({"nodes": [{"name": "a", "executable": "x", "colour": 1}]}, "unknown keys"),
+        ({"nodes": [{"name": "a", "executable": "x", "parameters": "missing.yaml"}]}, "does not exist"),
+        ({"nodes": [{"name": "a", "executable": "x"}, {"name": "a", "executable": "y"}]}, "unique"),
+        ({"nodes": [{"name": "a", "executable": "x", "remappings": ["a"]}]}, "'remappings'"),
+        ({"nodes": [{"name": "a", "executable": "x", "max_respawns": -1}]}, "max_respawns"),
+    ],
+)
+def test_malformed_launch_descriptions_are_refused_clearly(tmp_path: Path, data, message):
+    with pytest.raises(LaunchFileError, match=message):
+        parse_launch(data, tmp_path)
+
+
+def test_the_shipped_launch_file_parses():
+    desc = load_launch_file(PARAMS.parents[1] / "launch" / "mock_hardware.yaml")
+    assert [n.name for n in desc.nodes] == ["mock_gen3_driver", "mock_leap_driver"]
+    assert all(n.parameter_files == (PARAMS.resolve(),) for n in desc.nodes)
+
+
+def test_cli_reports_a_bad_launch_file(tmp_path: Path):
+    import subprocess
+    import sys
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("nodes: [1, 2")
+    res = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "launch", str(bad)], capture_output=True,
+                         text=True, timeout=60)
+    assert res.returncode == 2 and "not valid YAML" in res.stderr

@@ -1,0 +1,136 @@
+"""The mock Gen3 across processes: tracking, timing, rejections, preemption."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from afforddex_core.robots.gen3 import GEN3_6DOF, GEN3_HOME
+from afforddex_msgs.msg import TrajectoryControllerStatus
+from afforddex_ros.conversions import s_to_duration, time_to_s
+from ros_fixtures import driver, wait_for
+
+NAMES = list(GEN3_6DOF.names)
+HOME = np.array(GEN3_HOME)
+STATUS_QOS = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+TOPIC = "/joint_trajectory_controller/joint_trajectory"
+
+
+@pytest.fixture
+def arm(probe, launch):
+    lp = launch([driver("mock_gen3_driver")], name="gen3")
+    probe.collect(JointState, "/joint_states")
+    probe.collect(TrajectoryControllerStatus, "/joint_trajectory_controller/status", STATUS_QOS)
+    pub = probe.node.create_publisher(JointTrajectory, TOPIC, 10)
+    wait_for(lambda: probe.messages("/joint_states") and pub.get_subscription_count(), 30, "the mock Gen3")
+    return probe, pub, lp
+
+
+def trajectory(points, names=NAMES, stamp=0.0):
+    msg = JointTrajectory()
+    msg.joint_names = list(names)
+    if stamp:
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp), int(round((stamp % 1) * 1e9))
+    for t, q, *rest in points:
+        p = JointTrajectoryPoint(positions=[float(x) for x in q], time_from_start=s_to_duration(t))
+        if rest:
+            p.velocities = [float(x) for x in rest[0]]
+        msg.points.append(p)
+    return msg
+
+
+def positions(msg: JointState) -> np.ndarray:
+    return np.asarray(msg.position)[[list(msg.name).index(n) for n in NAMES]]
+
+
+def last_status(probe):
+    msgs = probe.messages("/joint_trajectory_controller/status")
+    return msgs[-1] if msgs else None
+
+
+def test_three_point_trajectory_reaches_final_point_on_time(arm):
+    probe, pub, _ = arm
+    final = HOME + np.array([0.4, -0.3, 0.3, -0.5, 0.4, 0.6])
+    pts = [(0.5, HOME + (final - HOME) / 3), (1.0, HOME + 2 * (final - HOME) / 3), (1.5, final)]
+    start = probe.now_s() + 0.3
+    pub.publish(trajectory(pts, stamp=start))
+    wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 10, "DONE")
+    states = probe.received["/joint_states"]
+    reached = [(time_to_s(m.header.stamp), arrival) for arrival, m in states
+               if np.max(np.abs(positions(m) - final)) <= 1e-3]
+    assert reached, "the arm never came within 1e-3 rad of the final point"
+    stamp_reached = reached[0][0] - start
+    assert abs(stamp_reached - 1.5) <= 0.05, f"reached at {stamp_reached:.3f} s, expected 1.5 s +- 50 ms"
+    # the middle waypoints are passed through on time as well
+    for t_wp, q_wp in pts[:2]:
+        near = min(states, key=lambda am: abs(time_to_s(am[1].header.stamp) - start - t_wp))[1]
+        assert np.max(np.abs(positions(near) - q_wp)) < 0.01
+    time.sleep(0.2)
+    assert np.max(np.abs(positions(probe.messages("/joint_states")[-1]) - final)) <= 1e-3
+
+
+BAD = {
+    "unknown joint": (lambda: trajectory([(1.0, HOME)], names=NAMES[:5] + ["joint_7"]), "unknown joints"),
+    "missing joint": (lambda: trajectory([(1.0, HOME[:5])], names=NAMES[:5]), "missing joints"),
+    "non-increasing times": (lambda: trajectory([(1.0, HOME + 0.1), (1.0, HOME + 0.2)]), "not after"),
+    "decreasing times": (lambda: trajectory([(1.0, HOME + 0.1), (0.5, HOME + 0.2)]), "not after"),
+    "NaN position": (lambda: trajectory([(1.0, np.r_[HOME[:2], math.nan, HOME[3:]])]), "NaN"),
+    "inf velocity": (lambda: trajectory([(1.0, HOME + 0.1, [math.inf] * 6)]), "NaN or inf"),
+    "position outside limits": (lambda: trajectory([(1.0, np.r_[HOME[0], 2.5, HOME[2:]])]), "outside"),
+    "velocity above limit": (lambda: trajectory([(1.0, HOME + 0.1, [0, 0, 0, 0, 2.0, 0])]), "exceeds the limit"),
+    "implied velocity above limit": (lambda: trajectory([(0.1, HOME + np.r_[0.5, 0, 0, 0, 0, 0])]), "above its limit"),
+    "jump at time zero": (lambda: trajectory([(0.0, HOME + 0.2)]), "time_from_start > 0"),
+    "no points": (lambda: trajectory([]), "no points"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_rejections_leave_the_arm_still_and_say_why(arm, case):
+    probe, pub, lp = arm
+    make, reason = BAD[case]
+    before = positions(probe.messages("/joint_states")[-1])
+    probe.clear("/joint_trajectory_controller/status")
+    pub.publish(make())
+    status = wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.REJECTED and s,
+                      10, f"a REJECTED status for {case}")
+    assert reason in status.reason, status.reason
+    time.sleep(0.3)
+    probe.clear("/joint_states")
+    wait_for(lambda: len(probe.messages("/joint_states")) >= 5, 5, "more joint states")
+    for m in probe.messages("/joint_states"):
+        assert np.max(np.abs(positions(m) - before)) == 0.0, f"the arm moved after a rejected trajectory ({case})"
+    assert "trajectory rejected" in lp.output()
+
+
+def test_new_trajectory_preempts_the_running_one(arm):
+    probe, pub, _ = arm
+    first = HOME + np.array([1.0, 0, 0, 0, 0, 0])
+    second = HOME + np.array([0, 0.3, 0, 0, 0, 0])
+    pub.publish(trajectory([(2.0, first)]))
+    wait_for(lambda: positions(probe.messages("/joint_states")[-1])[0] > HOME[0] + 0.2, 5, "the first motion")
+    mid = positions(probe.messages("/joint_states")[-1])
+    pub.publish(trajectory([(1.0, second)]))
+    wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 10, "DONE")
+    assert any("preempted" in s.reason for s in probe.messages("/joint_trajectory_controller/status"))
+    time.sleep(0.1)
+    end = positions(probe.messages("/joint_states")[-1])
+    assert np.max(np.abs(end - second)) <= 1e-3, "the arm did not end at the second trajectory's goal"
+    assert 0.2 < mid[0] - HOME[0] < 0.9, "preemption should happen mid-motion"
+    # the path is continuous across the switch: no jump bigger than one step at the joint limit
+    qs = np.array([positions(m) for m in probe.messages("/joint_states")])
+    assert np.max(np.abs(np.diff(qs, axis=0))) < 1.3963 * 0.05
+
+
+def test_cubic_segments_follow_given_velocities(arm):
+    probe, pub, _ = arm
+    mid, final = HOME + 0.2, HOME + 0.4
+    pub.publish(trajectory([(1.0, mid, [0.3] * 6), (2.0, final, [0.0] * 6)]))
+    wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 10, "DONE")
+    time.sleep(0.1)
+    assert np.max(np.abs(positions(probe.messages("/joint_states")[-1]) - final)) <= 1e-3
