@@ -35,10 +35,10 @@ class MockGen3Driver(Node):
         rate = declare(self, "rate_hz", 100.0, "JointState publish and control rate (Hz)", low=1.0, high=1000.0)
         initial = declare(self, "initial_positions", float_list(GEN3_HOME), "Start joint positions (rad), joint_1..joint_6")
         command_topic = declare(self, "command_topic", "/joint_trajectory_controller/joint_trajectory",
-                                "trajectory_msgs/JointTrajectory input", read_only=True)
-        state_topic = declare(self, "state_topic", "/joint_states", "sensor_msgs/JointState output", read_only=True)
+                                "trajectory_msgs/JointTrajectory input")
+        state_topic = declare(self, "state_topic", "/joint_states", "sensor_msgs/JointState output")
         status_topic = declare(self, "status_topic", "/joint_trajectory_controller/status",
-                               "afforddex_msgs/TrajectoryControllerStatus output", read_only=True)
+                               "afforddex_msgs/TrajectoryControllerStatus output")
         self.faults = FaultClock(declare_faults(self))
         q0 = np.asarray(initial, dtype=float)
         if q0.shape != (len(self.group),) or self.group.outside_limits(q0) or not np.all(np.isfinite(q0)):

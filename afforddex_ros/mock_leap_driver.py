@@ -38,8 +38,7 @@ class MockLeapDriver(Node):
                                      low=0.0, high=2000.0)
         self.current_per_rad = declare(self, "current_per_rad_ma", 800.0,
                                        "Effort per radian of position error (mA/rad)", low=0.0, high=1e5)
-        state_topic = declare(self, "state_topic", "/leap_hand/joint_states", "JointState output (model convention)",
-                              read_only=True)
+        state_topic = declare(self, "state_topic", "/leap_hand/joint_states", "JointState output (model convention)")
         self.faults = FaultClock(declare_faults(self))
         q0 = np.asarray(initial, dtype=float)
         if q0.shape != (16,) or not np.all(np.isfinite(q0)):

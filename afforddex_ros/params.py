@@ -36,10 +36,14 @@ def declare(
     *,
     low: float | int | None = None,
     high: float | int | None = None,
-    read_only: bool = False,
+    read_only: bool = True,
     element: type | None = None,
 ) -> Any:
-    """Declare `name` with a typed descriptor and an optional [low, high] range; return its value."""
+    """Declare `name` with a typed descriptor and an optional [low, high] range; return its value.
+
+    Read-only by default: the nodes read their parameters once at start, so a
+    later change would silently do nothing; read-only makes ROS refuse it.
+    """
     ptype = _type_of(default, element)
     desc = ParameterDescriptor(name=name, type=ptype, description=description, read_only=read_only)
     if low is not None and high is not None:

@@ -85,7 +85,7 @@ def _segment(p: PlannedTrajectory, k: int, s: float) -> tuple[np.ndarray, np.nda
     h = q1 - q0
     c3 = (20 * h - (8 * v1 + 12 * v0) * dt - (3 * acc0 - acc1) * dt**2) / (2 * dt**3)
     c4 = (-30 * h + (14 * v1 + 16 * v0) * dt + (3 * acc0 - 2 * acc1) * dt**2) / (2 * dt**4)
-    c5 = (12 * h - 6 * (v1 + v0) * dt - (acc1 - acc0) * dt**2) / (2 * dt**5)
+    c5 = (12 * h - 6 * (v1 + v0) * dt + (acc1 - acc0) * dt**2) / (2 * dt**5)
     q = q0 + v0 * s + 0.5 * acc0 * s**2 + c3 * s**3 + c4 * s**4 + c5 * s**5
     v = v0 + acc0 * s + 3 * c3 * s**2 + 4 * c4 * s**3 + 5 * c5 * s**4
     return q, v

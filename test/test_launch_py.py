@@ -1,0 +1,35 @@
+"""The standard launch file for ROS workstations (needs launch_ros, which has no PyPI wheel)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+LAUNCH_FILE = Path(__file__).resolve().parents[1] / "launch" / "afforddex.launch.py"
+
+SKIP_REASON = "launch_ros is not importable here (no PyPI wheel); this test runs on a ROS 2 Jazzy workstation"
+
+
+def test_launch_description_declares_use_mock_hardware_and_both_drivers():
+    pytest.importorskip("launch_ros", reason=SKIP_REASON)
+    from launch import LaunchContext
+    from launch.actions import DeclareLaunchArgument
+    from launch_ros.actions import Node
+
+    spec = importlib.util.spec_from_file_location("afforddex_launch", LAUNCH_FILE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    desc = module.generate_launch_description()
+    args = [e for e in desc.entities if isinstance(e, DeclareLaunchArgument)]
+    assert [a.name for a in args] == ["use_mock_hardware"]
+    nodes = [e for e in desc.entities if isinstance(e, Node)]
+    assert {n.node_executable for n in nodes} == {"mock_gen3_driver", "mock_leap_driver"}
+    context = LaunchContext()
+    context.launch_configurations["use_mock_hardware"] = "false"
+    assert not any(n.condition.evaluate(context) for n in nodes)
+
+
+def test_launch_file_is_valid_python():
+    compile(LAUNCH_FILE.read_text(), str(LAUNCH_FILE), "exec")

@@ -1,0 +1,48 @@
+"""Every node parameter carries a descriptor: type, description and, where it has one, a range."""
+
+from __future__ import annotations
+
+import pytest
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import DescribeParameters, ListParameters, SetParameters
+
+from ros_fixtures import driver
+
+RANGED = {
+    "mock_gen3_driver": {"rate_hz", "fault_silence_after_s", "fault_freeze_after_s", "fault_crash_after_s",
+                         "fault_noise_std", "fault_seed"},
+    "mock_leap_driver": {"rate_hz", "time_constant_s", "current_limit_ma", "current_per_rad_ma",
+                         "fault_silence_after_s", "fault_freeze_after_s", "fault_crash_after_s", "fault_noise_std",
+                         "fault_seed"},
+}
+
+
+@pytest.mark.parametrize("node", sorted(RANGED))
+def test_parameters_have_descriptors(probe, launch, node):
+    launch([driver(node)], name=node)
+    names = probe.call(ListParameters, f"/{node}/list_parameters", ListParameters.Request(), timeout=30).result.names
+    own = [n for n in names if n != "use_sim_time" and not n.startswith("qos_overrides")]
+    assert RANGED[node] <= set(own)
+    descs = probe.call(DescribeParameters, f"/{node}/describe_parameters", DescribeParameters.Request(names=own))
+    for d in descs.descriptors:
+        assert d.type != ParameterType.PARAMETER_NOT_SET, d.name
+        assert len(d.description) > 10, f"{d.name} has no description"
+        if d.name in RANGED[node]:
+            assert d.floating_point_range or d.integer_range, f"{d.name} should declare its range"
+
+
+def test_parameters_are_read_only_at_run_time(probe, launch):
+    launch([driver("mock_leap_driver")])
+    value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.2)
+    req = SetParameters.Request(parameters=[Parameter(name="time_constant_s", value=value)])
+    res = probe.call(SetParameters, "/mock_leap_driver/set_parameters", req, timeout=30)
+    assert not res.results[0].successful and "read-only" in res.results[0].reason
+
+
+@pytest.mark.parametrize("node, name, value", [("mock_leap_driver", "time_constant_s", -1.0),
+                                                ("mock_gen3_driver", "rate_hz", 5000.0)])
+def test_out_of_range_values_stop_the_node_with_a_clear_error(launch, node, name, value):
+    lp = launch([driver(node, **{name: value})], name=f"bad_{node}")
+    assert lp.proc.wait(timeout=30) != 0
+    out = lp.output()
+    assert "fatal:" in out and name in out and "died unexpectedly" in out
