@@ -122,9 +122,12 @@ def test_new_trajectory_preempts_the_running_one(arm):
     end = positions(probe.messages("/joint_states")[-1])
     assert np.max(np.abs(end - second)) <= 1e-3, "the arm did not end at the second trajectory's goal"
     assert 0.2 < mid[0] - HOME[0] < 0.9, "preemption should happen mid-motion"
-    # the path is continuous across the switch: no jump bigger than one step at the joint limit
-    qs = np.array([positions(m) for m in probe.messages("/joint_states")])
-    assert np.max(np.abs(np.diff(qs, axis=0))) < 1.3963 * 0.05
+    # the path is continuous across the switch: between any two states, no joint moved faster than its limit
+    msgs = probe.messages("/joint_states")
+    qs = np.array([positions(m) for m in msgs])
+    ts = np.array([time_to_s(m.header.stamp) for m in msgs])
+    speed = np.abs(np.diff(qs, axis=0)) / np.diff(ts)[:, None]
+    assert np.all(speed <= GEN3_6DOF.max_velocity * 1.001), speed.max(axis=0)
 
 
 def test_cubic_segments_follow_given_velocities(arm):
