@@ -49,6 +49,12 @@ def positions(msg: JointState) -> np.ndarray:
     return np.asarray(msg.position)[[list(msg.name).index(n) for n in NAMES]]
 
 
+def settled(probe, goal, tol=1e-3):
+    """The latest received state reaches `goal` (states may arrive a little after the DONE status)."""
+    wait_for(lambda: np.max(np.abs(positions(probe.messages("/joint_states")[-1]) - goal)) <= tol, 2.0,
+             f"the arm to rest at {np.round(goal, 3)}")
+
+
 def last_status(probe):
     msgs = probe.messages("/joint_trajectory_controller/status")
     return msgs[-1] if msgs else None
@@ -71,8 +77,7 @@ def test_three_point_trajectory_reaches_final_point_on_time(arm):
     for t_wp, q_wp in pts[:2]:
         near = min(states, key=lambda am: abs(time_to_s(am[1].header.stamp) - start - t_wp))[1]
         assert np.max(np.abs(positions(near) - q_wp)) < 0.01
-    time.sleep(0.2)
-    assert np.max(np.abs(positions(probe.messages("/joint_states")[-1]) - final)) <= 1e-3
+    settled(probe, final)
 
 
 BAD = {
@@ -118,9 +123,7 @@ def test_new_trajectory_preempts_the_running_one(arm):
     pub.publish(trajectory([(1.0, second)]))
     wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 10, "DONE")
     assert any("preempted" in s.reason for s in probe.messages("/joint_trajectory_controller/status"))
-    time.sleep(0.1)
-    end = positions(probe.messages("/joint_states")[-1])
-    assert np.max(np.abs(end - second)) <= 1e-3, "the arm did not end at the second trajectory's goal"
+    settled(probe, second)
     assert 0.2 < mid[0] - HOME[0] < 0.9, "preemption should happen mid-motion"
     # the path is continuous across the switch: between any two states, no joint moved faster than its limit
     msgs = probe.messages("/joint_states")
@@ -135,5 +138,4 @@ def test_cubic_segments_follow_given_velocities(arm):
     mid, final = HOME + 0.2, HOME + 0.4
     pub.publish(trajectory([(1.0, mid, [0.3] * 6), (2.0, final, [0.0] * 6)]))
     wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 10, "DONE")
-    time.sleep(0.1)
-    assert np.max(np.abs(positions(probe.messages("/joint_states")[-1]) - final)) <= 1e-3
+    settled(probe, final)
