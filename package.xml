@@ -27,6 +27,7 @@
   <!-- torch==2.13.0 is pinned in setup.py; rosdep has no key for that exact build. -->
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>domain_coordinator</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -100,3 +100,11 @@ def test_trajectory_controller_status_from_the_mock_arm(probe, launch):
     status = wait_for(lambda: probe.messages("/joint_trajectory_controller/status"), 30, "a latched status")[-1]
     assert status.state == TrajectoryControllerStatus.IDLE
     assert list(status.joint_names) == [f"joint_{i}" for i in range(1, 7)] and len(status.actual_positions) == 6
+
+
+def test_generated_python_imports_with_no_environment_variables():
+    code = ("import afforddex_msgs.msg as m, afforddex_msgs.srv as s, afforddex_msgs.action as a; "
+            "print(m.Instruction().confidence, s.PlanGrasp.Request().num_grasps, a.ExecuteGrasp.Goal().lift)")
+    res = subprocess.run([sys.executable, "-c", code], env={}, capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.split() == ["0.0", "0", "False"]
