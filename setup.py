@@ -34,6 +34,7 @@ setup(
             "pytest-timeout==2.4.0",
             "colcon-common-extensions==0.3.0",
             "ros-jazzy-domain-coordinator==0.12.0",
+            "ruff==0.14.0",
         ],
     },
     zip_safe=True,

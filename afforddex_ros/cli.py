@@ -25,7 +25,7 @@ def launch(
         desc = load_launch_file(file)
     except LaunchFileError as exc:
         typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2)
+        raise typer.Exit(2) from exc
     launcher = Launcher(desc, grace_s=grace_s)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda s, _f: launcher.request_stop(f"received {signal.Signals(s).name}"))

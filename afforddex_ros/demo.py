@@ -113,7 +113,7 @@ def _drive(client: DemoClient, console: Console, timeout: float) -> bool:
     table = Table(title="final joint states")
     for col in ("joint", "target (rad)", "final (rad)", "error (rad)"):
         table.add_column(col, justify="right")
-    for name, tq, fq in zip(GEN3_6DOF.names + LEAP_HAND.names, np.r_[target, HAND_GRASP], np.r_[arm_final, hand_final]):
+    for name, tq, fq in zip(GEN3_6DOF.names + LEAP_HAND.names, np.r_[target, HAND_GRASP], np.r_[arm_final, hand_final], strict=False):
         table.add_row(name, f"{tq:+.4f}", f"{fq:+.4f}", f"{abs(fq - tq):.2e}")
     console.print(table)
     arm_err = float(np.max(np.abs(arm_final - target)))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from rclpy.node import Node
 
-from afforddex_core.control.faults import FaultConfig
+from afforddex_core.control.faults import FaultClock, FaultConfig
 from afforddex_ros.params import declare
 
 
@@ -20,3 +20,10 @@ def declare_faults(node: Node) -> FaultConfig:
         noise_std=declare(node, "fault_noise_std", 0.0, "Gaussian noise on published positions (rad)", low=0.0, high=1.0),
         seed=declare(node, "fault_seed", 0, "Seed of the noise generator", low=0, high=2**31 - 1),
     )
+
+
+def crash_if_due(node: Node, faults: FaultClock, elapsed: float) -> None:
+    """End the node with status 1 once the crash fault is due (run_node turns this into the exit code)."""
+    if faults.crashed(elapsed):
+        node.get_logger().error("fault injection: crashing")
+        raise SystemExit(1)

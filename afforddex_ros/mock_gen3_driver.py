@@ -21,7 +21,7 @@ from afforddex_core.control.trajectory import PlannedTrajectory, TrajectoryRejec
 from afforddex_core.robots.gen3 import GEN3_6DOF, GEN3_HOME
 from afforddex_msgs.msg import TrajectoryControllerStatus
 from afforddex_ros.conversions import time_to_s, trajectory_from_msg
-from afforddex_ros.fault_params import declare_faults
+from afforddex_ros.fault_params import crash_if_due, declare_faults
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare, float_list
 
@@ -48,7 +48,6 @@ class MockGen3Driver(Node):
         self.active: PlannedTrajectory | None = None
         self.active_start = 0.0
         self.started = self._now()
-        self.exit_code = 0
         self.state_pub = self.create_publisher(JointState, state_topic, 10)
         self.status_pub = self.create_publisher(TrajectoryControllerStatus, status_topic, STATUS_QOS)
         self.create_subscription(JointTrajectoryMsg, command_topic, self.on_trajectory, 10)
@@ -93,10 +92,7 @@ class MockGen3Driver(Node):
         stamp = self.get_clock().now()
         now = stamp.nanoseconds * 1e-9
         elapsed = now - self.started
-        if self.faults.crashed(elapsed):
-            self.get_logger().error("fault injection: crashing")
-            self.exit_code = 1
-            raise SystemExit(1)
+        crash_if_due(self, self.faults, elapsed)
         self._advance(now)
         if self.faults.silenced(elapsed):
             return

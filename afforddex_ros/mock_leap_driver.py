@@ -12,7 +12,7 @@ Joints move toward the (limit-clamped) target with a first-order response.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from rclpy.node import Node
@@ -22,7 +22,7 @@ from afforddex_core.control.faults import FaultClock
 from afforddex_core.control.first_order import FirstOrderJoints
 from afforddex_core.robots.leap_hand import LEAP_HAND, allegro_to_model, driver_to_model, model_to_driver, ones_to_model
 from afforddex_msgs.srv import LeapEffort, LeapPosition, LeapPosVel, LeapPosVelEff, LeapVelocity
-from afforddex_ros.fault_params import declare_faults
+from afforddex_ros.fault_params import crash_if_due, declare_faults
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare, float_list
 
@@ -44,7 +44,6 @@ class MockLeapDriver(Node):
         if q0.shape != (16,) or not np.all(np.isfinite(q0)):
             raise ValueError(f"initial_positions must be 16 finite values, got {list(initial)}")
         self.hand = FirstOrderJoints(self.group, tau, q0)
-        self.exit_code = 0
         self.started = self._now()
         self.last_tick = self.started
         self.state_pub = self.create_publisher(JointState, state_topic, 10)
@@ -87,10 +86,7 @@ class MockLeapDriver(Node):
         stamp = self.get_clock().now()
         now = stamp.nanoseconds * 1e-9
         elapsed = now - self.started
-        if self.faults.crashed(elapsed):
-            self.get_logger().error("fault injection: crashing")
-            self.exit_code = 1
-            raise SystemExit(1)
+        crash_if_due(self, self.faults, elapsed)
         if not self.faults.frozen(elapsed):
             self.hand.step(now - self.last_tick)
         else:

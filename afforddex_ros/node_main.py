@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from typing import Callable
+from collections.abc import Callable
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -27,7 +27,6 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
         code = 2
     finally:
         if node is not None:
-            code = getattr(node, "exit_code", None) or code
             node.destroy_node()
         rclpy.try_shutdown()
     return code

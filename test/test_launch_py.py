@@ -14,9 +14,10 @@ SKIP_REASON = "launch_ros is not importable here (no PyPI wheel); this test runs
 
 def test_launch_description_declares_use_mock_hardware_and_both_drivers():
     pytest.importorskip("launch_ros", reason=SKIP_REASON)
-    from launch import LaunchContext
     from launch.actions import DeclareLaunchArgument
     from launch_ros.actions import Node
+
+    from launch import LaunchContext
 
     spec = importlib.util.spec_from_file_location("afforddex_launch", LAUNCH_FILE)
     module = importlib.util.module_from_spec(spec)

@@ -60,7 +60,7 @@ def test_large_step_follows_the_first_order_law(hand):
     msgs = [m for m in probe.messages(STATES) if np.max(np.abs(np.asarray(m.position) - step)) > 1e-4]
     assert len(msgs) >= 10, "too few states while moving"
     ratios = []
-    for a, b in zip(msgs, msgs[1:]):
+    for a, b in zip(msgs, msgs[1:], strict=False):
         dt = time_to_s(b.header.stamp) - time_to_s(a.header.stamp)
         ea, eb = step - np.asarray(a.position), step - np.asarray(b.position)
         if np.all(np.abs(ea) > 1e-3):

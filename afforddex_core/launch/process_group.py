@@ -16,9 +16,10 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, TextIO
+from typing import TextIO
 
 import yaml
 
@@ -72,7 +73,7 @@ class Launcher:
         self.reason = ""
 
     # ----- public API -----
-    def start(self) -> "Launcher":
+    def start(self) -> Launcher:
         started = threading.Event()
         self._monitor = threading.Thread(target=self._run, args=(started,), name="afforddex-launcher", daemon=True)
         self._monitor.start()
@@ -102,7 +103,7 @@ class Launcher:
     def alive(self) -> bool:
         return not self._done.is_set()
 
-    def __enter__(self) -> "Launcher":
+    def __enter__(self) -> Launcher:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:
