@@ -1,0 +1,1 @@
+"""Rotations and rigid transforms (numpy for descriptions, torch for learning)."""
