@@ -1,0 +1,297 @@
+"""The batched, differentiable hand model (torch + pytorch-kinematics).
+
+A hand pose is (root rotation, root translation, joint angles) of the config's
+root link in the world frame. Rotations enter as the 6D representation
+(`rot6d`, the first two columns of R; see geometry/torch_rotations.py) or as
+3x3 matrices. Everything returned is a torch tensor that carries gradients
+back to all three.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytorch_kinematics as pk
+import pytorch_kinematics.mjcf as pk_mjcf
+import torch
+import trimesh
+
+from afforddex_core.geometry.torch_rotations import rot6d_to_matrix
+from afforddex_core.hand.config import HandConfig, HandConfigError, load_hand_config
+from afforddex_core.hand.link_geometry import LinkShape, from_description, from_mjcf_file, from_urdf_file
+from afforddex_core.hand.primitive_sdf import primitive_sdf
+from afforddex_core.hand.self_collision import inscribed_spheres, sphere_pair_mask
+from afforddex_core.hand.surface import sample_link_surfaces
+from afforddex_core.robots.mjcf import to_mjcf
+from afforddex_core.robots.registry import get_robot
+
+# pytorch-kinematics 0.10 keys its MJCF joint map by numpy ints that MuJoCo 4 no longer returns.
+pk_mjcf.JOINT_TYPE_MAP = {int(k): v for k, v in pk_mjcf.JOINT_TYPE_MAP.items()}
+
+
+@dataclass
+class HandPose:
+    """Forward kinematics of a batch: world transforms of the root and of every link."""
+
+    root: torch.Tensor  # (B, 4, 4)
+    links: torch.Tensor  # (B, L, 4, 4), in HandModel.link_names order
+    joints: torch.Tensor  # (B, J), in the config's joint order
+
+    @property
+    def batch(self) -> int:
+        return self.root.shape[0]
+
+
+def _chain_and_shapes(cfg: HandConfig) -> tuple[pk.Chain, list[LinkShape], set[tuple[str, str]]]:
+    kind, value = next(iter(cfg.model.items()))
+    if kind == "builtin":
+        desc = get_robot(value)
+        chain = pk.build_chain_from_mjcf(to_mjcf(desc, actuators=False))
+        touching = {tuple(sorted((j.parent, j.child))) for j in desc.joints} | set(desc.collision_exclusions)
+        return chain, from_description(desc), touching
+    path = Path(value)
+    if kind == "urdf":
+        chain = pk.build_chain_from_urdf(path.read_bytes())
+        return chain, from_urdf_file(path), set()
+    assets = {str(p.relative_to(path.parent)): p.read_bytes() for p in path.parent.rglob("*")
+              if p.is_file() and p.suffix.lower() in (".stl", ".obj", ".msh", ".png")}
+    chain = pk.build_chain_from_mjcf(path.read_text(), assets=assets)
+    return chain, from_mjcf_file(path), set()
+
+
+def _adjacent_pairs(chain: pk.Chain) -> set[tuple[str, str]]:
+    pairs: set[tuple[str, str]] = set()
+
+    def walk(frame, parent_link):
+        name = frame.link.name
+        if parent_link is not None:
+            pairs.add(tuple(sorted((parent_link, name))))
+        for child in frame.children:
+            walk(child, name)
+
+    walk(chain._root, None)
+    return pairs
+
+
+class HandModel:
+    def __init__(self, config: HandConfig | str | Path, device: str | torch.device = "cpu",
+                 dtype: torch.dtype = torch.float32, seed: int = 0) -> None:
+        cfg = config if isinstance(config, HandConfig) else load_hand_config(config)
+        if dtype not in (torch.float32, torch.float64):
+            raise TypeError(f"HandModel dtype must be float32 or float64, got {dtype}")
+        self.config, self.device, self.dtype = cfg, torch.device(device), dtype
+        chain, shapes, touching = _chain_and_shapes(cfg)
+        self.chain = chain.to(dtype=dtype, device=self.device)
+        chain_joints = self.chain.get_joint_parameter_names()
+        if sorted(chain_joints) != sorted(cfg.joints):
+            raise HandConfigError(f"hand {cfg.name}: config joints {list(cfg.joints)} differ from the model's "
+                                  f"{chain_joints}")
+        self._to_chain = torch.tensor([cfg.joints.index(j) for j in chain_joints], device=self.device)
+        frames = set(self.chain.get_frame_names(exclude_fixed=False))
+        needed = {s.link for s in shapes} | {t.link for t in cfg.fingertips.values()} | {cfg.root_link}
+        needed |= set(cfg.contact_links)
+        missing = sorted(needed - frames)
+        if missing:
+            raise HandConfigError(f"hand {cfg.name}: links {missing} are not in the model")
+        self.link_names = sorted(needed, key=lambda n: (n != cfg.root_link, n))
+        self.shapes = shapes
+        self.lower, self.upper = self._limits()
+        self._build_samples(seed)
+        self._build_spheres(touching | _adjacent_pairs(self.chain))
+        self._build_sdf_tables()
+
+    # ----- construction -----
+    def _limits(self) -> tuple[torch.Tensor, torch.Tensor]:
+        lo, hi = self.chain.get_joint_limits()
+        names = self.chain.get_joint_parameter_names()
+        order = [names.index(j) for j in self.config.joints]
+        return (torch.tensor(lo, dtype=self.dtype, device=self.device)[order],
+                torch.tensor(hi, dtype=self.dtype, device=self.device)[order])
+
+    def _tensor(self, a) -> torch.Tensor:
+        return torch.as_tensor(np.asarray(a), dtype=self.dtype, device=self.device)
+
+    def _build_samples(self, seed: int) -> None:
+        cfg = self.config
+        surf = sample_link_surfaces(self.shapes, self.link_names, cfg.surface_points, seed)
+        self.surface_link = torch.as_tensor(surf.link_index, device=self.device)
+        self.surface_local, self.surface_normal_local = self._tensor(surf.points), self._tensor(surf.normals)
+        if cfg.contact_links:
+            cos = np.cos(np.radians(cfg.contact_max_angle_deg))
+
+            def pad_side(link, pts, nrm):
+                d = cfg.contact_links.get(link)
+                return np.zeros(len(pts), bool) if d is None else nrm @ (np.asarray(d) / np.linalg.norm(d)) >= cos
+
+            contact = sample_link_surfaces([s for s in self.shapes if s.link in cfg.contact_links], self.link_names,
+                                           cfg.contact_count, seed + 1, keep=pad_side)
+            self.contact_link = torch.as_tensor(contact.link_index, device=self.device)
+            self.contact_local, self.contact_normal_local = self._tensor(contact.points), self._tensor(contact.normals)
+        else:
+            self.contact_link = torch.zeros(0, dtype=torch.long, device=self.device)
+            self.contact_local = self.contact_normal_local = self._tensor(np.zeros((0, 3)))
+        tips = list(cfg.fingertips.values())
+        self.tip_link = torch.tensor([self.link_names.index(t.link) for t in tips], device=self.device)
+        self.tip_local = self._tensor([t.offset for t in tips])
+
+    def _build_spheres(self, touching: set[tuple[str, str]]) -> None:
+        cfg = self.config
+        spheres = list(cfg.spheres)
+        if cfg.spheres_from_collision is not None:
+            spheres += inscribed_spheres(self.shapes, cfg.spheres_from_collision)
+        excluded = {tuple(sorted(p)) for p in cfg.exclude_pairs}
+        if cfg.exclude_adjacent:
+            excluded |= touching | {(n, n) for n in self.link_names}
+        unknown = sorted({s[0] for s in spheres} - set(self.link_names))
+        if unknown:
+            raise HandConfigError(f"hand {cfg.name}: self-penetration spheres on unknown links {unknown}")
+        self.sphere_link = torch.tensor([self.link_names.index(s[0]) for s in spheres], dtype=torch.long,
+                                        device=self.device)
+        self.sphere_local = self._tensor([s[1:4] for s in spheres]).reshape(-1, 3)
+        self.sphere_radius = self._tensor([s[4] for s in spheres])
+        mask = sphere_pair_mask(self.link_names, [s[0] for s in spheres], excluded)
+        self.sphere_pairs = torch.as_tensor(np.argwhere(mask).T, device=self.device)  # (2, K)
+
+    def _build_sdf_tables(self) -> None:
+        self.shape_link = torch.tensor([self.link_names.index(s.link) for s in self.shapes], device=self.device)
+        self.shape_inv_pose = self._tensor(np.stack([np.linalg.inv(s.pose) for s in self.shapes]))
+        groups: dict[str, list[int]] = {}
+        for i, s in enumerate(self.shapes):
+            groups.setdefault(s.kind, []).append(i)
+        self._shape_groups = [(kind, torch.tensor(idx, device=self.device),
+                               self._tensor([self.shapes[i].size for i in idx])) for kind, idx in groups.items()]
+
+    # ----- properties -----
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.config.joints
+
+    @property
+    def n_dofs(self) -> int:
+        return len(self.config.joints)
+
+    def named_pose(self, name: str, batch: int = 1) -> torch.Tensor:
+        return self._tensor(self.config.pose(name)).expand(batch, -1).clone()
+
+    # ----- validation -----
+    def _check(self, x, name: str, tail: tuple[int, ...]) -> torch.Tensor:
+        if not isinstance(x, torch.Tensor):
+            raise TypeError(f"{name} must be a torch.Tensor, got {type(x).__name__}")
+        if not x.is_floating_point():
+            raise TypeError(f"{name} must be a floating-point tensor, got {x.dtype}")
+        if x.dim() != len(tail) + 1 or tuple(x.shape[1:]) != tail:
+            raise ValueError(f"{name} must have shape (B, {', '.join(map(str, tail))}), got {tuple(x.shape)}")
+        if not torch.isfinite(x).all():
+            raise ValueError(f"{name} contains NaN or inf")
+        return x.to(dtype=self.dtype, device=self.device)
+
+    # ----- kinematics -----
+    def forward(self, rotation: torch.Tensor, translation: torch.Tensor, joints: torch.Tensor) -> HandPose:
+        """FK for a batch. rotation: (B, 6) rot6d or (B, 3, 3); translation (B, 3); joints (B, J) in config order."""
+        if isinstance(rotation, torch.Tensor) and rotation.dim() == 3:
+            rot = self._check(rotation, "rotation", (3, 3))
+        else:
+            rot = rot6d_to_matrix(self._check(rotation, "rotation (rot6d)", (6,)))
+        trans = self._check(translation, "translation", (3,))
+        q = self._check(joints, f"joints of {self.name}", (self.n_dofs,))
+        if not (rot.shape[0] == trans.shape[0] == q.shape[0]):
+            raise ValueError(f"batch sizes differ: rotation {rot.shape[0]}, translation {trans.shape[0]}, "
+                             f"joints {q.shape[0]}")
+        b = q.shape[0]
+        root = torch.eye(4, dtype=self.dtype, device=self.device).repeat(b, 1, 1)
+        root[:, :3, :3], root[:, :3, 3] = rot, trans
+        fk = self.chain.forward_kinematics(q[:, self._to_chain])
+        base = fk[self.config.root_link].get_matrix()
+        base_inv = torch.linalg.inv(base)  # express links relative to the configured root link
+        links = torch.stack([(base_inv @ fk[n].get_matrix()).expand(b, 4, 4) for n in self.link_names], dim=1)
+        return HandPose(root=root, links=root[:, None] @ links, joints=q)
+
+    @staticmethod
+    def _apply(transforms: torch.Tensor, link: torch.Tensor, local: torch.Tensor, rotate_only: bool = False):
+        t = transforms[:, link]  # (B, P, 4, 4)
+        out = (t[..., :3, :3] @ local[None, :, :, None]).squeeze(-1)
+        return out if rotate_only else out + t[..., :3, 3]
+
+    def surface_points(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(points (B, P, 3), normals (B, P, 3), link ids (P,)) on the hand surface, world frame."""
+        return (self._apply(pose.links, self.surface_link, self.surface_local),
+                self._apply(pose.links, self.surface_link, self.surface_normal_local, rotate_only=True),
+                self.surface_link)
+
+    def fingertips(self, pose: HandPose) -> torch.Tensor:
+        """(B, F, 3) fingertip keypoints in the order of config.fingertips."""
+        return self._apply(pose.links, self.tip_link, self.tip_local)
+
+    def contact_candidates(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor]:
+        return (self._apply(pose.links, self.contact_link, self.contact_local),
+                self._apply(pose.links, self.contact_link, self.contact_normal_local, rotate_only=True))
+
+    def penetration_spheres(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor]:
+        return self._apply(pose.links, self.sphere_link, self.sphere_local), self.sphere_radius
+
+    def self_penetration(self, pose: HandPose) -> torch.Tensor:
+        """(B,) sum over counted sphere pairs of their overlap depth (m); 0 = free."""
+        centres, radii = self.penetration_spheres(pose)
+        i, j = self.sphere_pairs
+        d = (centres[:, i] - centres[:, j]).norm(dim=-1)
+        return torch.relu(radii[i] + radii[j] - d).sum(-1)
+
+    def joint_limit_penalty(self, joints: torch.Tensor) -> torch.Tensor:
+        """(B,) sum of how far (rad) each joint lies outside its limits."""
+        q = self._check(joints, f"joints of {self.name}", (self.n_dofs,))
+        return (torch.relu(q - self.upper) + torch.relu(self.lower - q)).sum(-1)
+
+    # ----- distances to objects -----
+    def signed_distance(self, pose: HandPose, points: torch.Tensor, chunk: int = 1024) -> torch.Tensor:
+        """Signed distance (B, N) from object points to the hand's shapes; negative = inside the hand.
+
+        points: (N, 3) shared by the batch or (B, N, 3). Penetration depth = relu(-result).max(-1).
+        """
+        if not isinstance(points, torch.Tensor) or points.shape[-1] != 3 or points.dim() not in (2, 3):
+            raise ValueError(f"object points must be a tensor of shape (N, 3) or (B, N, 3), got "
+                             f"{getattr(points, 'shape', type(points))}")
+        if not torch.isfinite(points).all():
+            raise ValueError("object points contain NaN or inf")
+        pts = points.to(self.dtype, device=self.device)
+        pts = pts.expand(pose.batch, -1, -1) if pts.dim() == 2 else pts
+        # world -> shape frames: (B, G, 4, 4)
+        to_shape = self.shape_inv_pose[None] @ torch.linalg.inv(pose.links[:, self.shape_link])
+        out = []
+        for start in range(0, pts.shape[1], chunk):
+            p = pts[:, start:start + chunk]
+            best = None
+            for kind, idx, size in self._shape_groups:
+                t = to_shape[:, idx]  # (B, g, 4, 4)
+                local = torch.einsum("bgij,bnj->bgni", t[..., :3, :3], p) + t[..., None, :3, 3]
+                if kind == "box":
+                    d = primitive_sdf(kind, local, size[None, :, None, :])
+                else:
+                    d = primitive_sdf(kind, local, size.T[:, None, :, None])
+                d = d.min(dim=1).values
+                best = d if best is None else torch.minimum(best, d)
+            out.append(best)
+        return torch.cat(out, dim=1)
+
+    def distance_to_sdf(self, pose: HandPose, sdf) -> torch.Tensor:
+        """(B, P) signed distance of each hand surface point to the object of an SdfGrid (negative = inside it)."""
+        points, _, _ = self.surface_points(pose)
+        return sdf.query(points)
+
+    # ----- export -----
+    def mesh(self, pose: HandPose, index: int = 0) -> trimesh.Trimesh:
+        """The posed hand of batch element `index` as one mesh (world frame), for rendering and collision."""
+        if not 0 <= index < pose.batch:
+            raise IndexError(f"index {index} outside the batch of {pose.batch}")
+        links = pose.links[index].detach().cpu().double().numpy()
+        parts = []
+        for s in self.shapes:
+            m = s.trimesh()
+            m.apply_transform(links[self.link_names.index(s.link)])
+            parts.append(m)
+        return trimesh.util.concatenate(parts)
