@@ -18,6 +18,7 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/launch", sorted(glob("launch/*.py") + glob("launch/*.yaml"))),
         (f"share/{PACKAGE}/params", sorted(glob("params/*.yaml"))),
+        (f"share/{PACKAGE}/hand_configs", sorted(glob("afforddex_core/hand/configs/*.yaml"))),
     ],
     # Pinned; ROS 2 itself (rclpy, message packages, afforddex_msgs) comes from
     # the ROS 2 Jazzy wheels or a ROS installation and is listed in package.xml.
@@ -27,6 +28,11 @@ setup(
         "typer==0.29.3",
         "rich==15.0.0",
         "torch==2.13.0",
+        "pytorch-kinematics==0.10.0",
+        "mujoco==4.0.0",
+        "trimesh==5.2.0",
+        "scipy==1.16.3",
+        "matplotlib==3.11.2",
     ],
     extras_require={
         "test": [
@@ -37,7 +43,8 @@ setup(
             "ruff==0.14.0",
         ],
     },
-    zip_safe=True,
+    package_data={"afforddex_core.hand": ["configs/*.yaml"]},
+    zip_safe=False,
     entry_points={
         "console_scripts": [
             "afforddex = afforddex_ros.cli:main",

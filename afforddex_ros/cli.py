@@ -47,6 +47,75 @@ def demo(
     raise typer.Exit(run_demo(timeout=timeout, isolate=not ros_env))
 
 
+@app.command("render-hand")
+def render_hand(
+    hand: str = typer.Option("leap", help="leap | shadow | a hand config YAML"),
+    pose: str = typer.Option("open", help="a named pose of the hand config (open, pregrasp, closed)"),
+    out: Path = typer.Option(Path("hand.png"), help="PNG to write"),
+    elev: float = typer.Option(35.0, help="camera elevation (deg)"),
+    azim: float = typer.Option(-120.0, help="camera azimuth (deg)"),
+) -> None:
+    """Render a hand in a named pose to a PNG (headless)."""
+    import torch
+
+    from afforddex_core.hand.config import HandConfigError
+    from afforddex_core.hand.model import HandModel
+    from afforddex_core.render.scene_png import render_scene
+
+    try:
+        model = HandModel(hand)
+        joints = model.named_pose(pose)
+    except (HandConfigError, KeyError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    state = model.forward(torch.eye(3, dtype=model.dtype)[None], torch.zeros(1, 3, dtype=model.dtype), joints)
+    render_scene(out, hands=[model.mesh(state)], title=f"{model.name}: {pose}", elev=elev, azim=azim)
+    typer.echo(f"wrote {out}")
+
+
+@app.command("bench-hand")
+def bench_hand(
+    hand: str = typer.Option("leap", help="leap | shadow | a hand config YAML"),
+    repeats: int = typer.Option(20, min=1, help="timed repeats per case"),
+) -> None:
+    """Time the hand model (FK, surface points, distances) on this machine."""
+    import torch
+
+    from afforddex_core.hand.benchmark import run
+
+    typer.echo(f"hand {hand}, torch {torch.__version__}, {torch.get_num_threads()} threads")
+    typer.echo(f"{'case':<72} {'B':>5} {'median ms':>10} {'p90 ms':>8}")
+    for t in run(hand, repeats):
+        typer.echo(f"{t.name:<72} {t.batch:>5} {t.median_ms:>10.1f} {t.p90_ms:>8.1f}")
+
+
+@app.command("export-robot")
+def export_robot(
+    robot: str = typer.Argument(..., help="leap_right | shadow | gen3_6dof | gen3_leap"),
+    fmt: str = typer.Option("urdf", "--format", help="urdf | mjcf"),
+    out: Path = typer.Option(None, help="file to write (default: stdout)"),
+) -> None:
+    """Write a built-in robot as URDF (RViz, pytorch-kinematics) or MJCF (MuJoCo, mink)."""
+    from afforddex_core.robots.mjcf import to_mjcf
+    from afforddex_core.robots.registry import get_robot
+    from afforddex_core.robots.urdf import to_urdf
+
+    try:
+        desc = get_robot(robot)
+    except KeyError as exc:
+        typer.echo(f"error: {exc.args[0]}", err=True)
+        raise typer.Exit(2) from exc
+    if fmt not in ("urdf", "mjcf"):
+        typer.echo("error: --format must be urdf or mjcf", err=True)
+        raise typer.Exit(2)
+    text = to_urdf(desc) if fmt == "urdf" else to_mjcf(desc)
+    if out is None:
+        typer.echo(text, nl=False)
+    else:
+        out.write_text(text)
+        typer.echo(f"wrote {out}")
+
+
 @app.command()
 def version() -> None:
     """Print the version."""

@@ -75,6 +75,16 @@ def _adjacent_pairs(chain: pk.Chain) -> set[tuple[str, str]]:
     return pairs
 
 
+def _bounding_radius(kind: str, size: tuple[float, ...]) -> float:
+    if kind == "box":
+        return float(np.linalg.norm(size))
+    if kind == "capsule":
+        return float(size[0] + size[1])
+    if kind == "cylinder":
+        return float(np.hypot(size[0], size[1]))
+    return float(size[0])
+
+
 class HandModel:
     def __init__(self, config: HandConfig | str | Path, device: str | torch.device = "cpu",
                  dtype: torch.dtype = torch.float32, seed: int = 0) -> None:
@@ -157,11 +167,14 @@ class HandModel:
     def _build_sdf_tables(self) -> None:
         self.shape_link = torch.tensor([self.link_names.index(s.link) for s in self.shapes], device=self.device)
         self.shape_inv_pose = self._tensor(np.stack([np.linalg.inv(s.pose) for s in self.shapes]))
-        groups: dict[str, list[int]] = {}
+        self.shape_radius = self._tensor([_bounding_radius(s.kind, s.size) for s in self.shapes])
+        sizes = np.zeros((len(self.shapes), 3))
         for i, s in enumerate(self.shapes):
-            groups.setdefault(s.kind, []).append(i)
-        self._shape_groups = [(kind, torch.tensor(idx, device=self.device),
-                               self._tensor([self.shapes[i].size for i in idx])) for kind, idx in groups.items()]
+            sizes[i, : len(s.size)] = s.size
+        kinds = np.array([s.kind for s in self.shapes])
+        self._shape_kind_tables = [(k, torch.as_tensor(kinds == k, device=self.device),
+                                    self._tensor(sizes[:, : {"box": 3, "capsule": 2, "cylinder": 2, "sphere": 1}[k]]))
+                                   for k in sorted(set(kinds))]
 
     # ----- properties -----
     @property
@@ -248,35 +261,39 @@ class HandModel:
         return (torch.relu(q - self.upper) + torch.relu(self.lower - q)).sum(-1)
 
     # ----- distances to objects -----
-    def signed_distance(self, pose: HandPose, points: torch.Tensor, chunk: int = 1024) -> torch.Tensor:
+    def signed_distance(self, pose: HandPose, points: torch.Tensor, exact_within: float = 0.02) -> torch.Tensor:
         """Signed distance (B, N) from object points to the hand's shapes; negative = inside the hand.
 
-        points: (N, 3) shared by the batch or (B, N, 3). Penetration depth = relu(-result).max(-1).
+        points: (N, 3) shared by the batch or (B, N, 3). Exact (analytic, per primitive) wherever a
+        point is within `exact_within` of a shape's bounding sphere; farther away the value is the
+        distance to the nearest bounding sphere, a lower bound above `exact_within`. Penetration
+        depth = relu(-result).amax(-1).
         """
         if not isinstance(points, torch.Tensor) or points.shape[-1] != 3 or points.dim() not in (2, 3):
             raise ValueError(f"object points must be a tensor of shape (N, 3) or (B, N, 3), got "
                              f"{getattr(points, 'shape', type(points))}")
         if not torch.isfinite(points).all():
             raise ValueError("object points contain NaN or inf")
-        pts = points.to(self.dtype, device=self.device)
+        pts = points.to(device=self.device, dtype=self.dtype)
         pts = pts.expand(pose.batch, -1, -1) if pts.dim() == 2 else pts
-        # world -> shape frames: (B, G, 4, 4)
-        to_shape = self.shape_inv_pose[None] @ torch.linalg.inv(pose.links[:, self.shape_link])
-        out = []
-        for start in range(0, pts.shape[1], chunk):
-            p = pts[:, start:start + chunk]
-            best = None
-            for kind, idx, size in self._shape_groups:
-                t = to_shape[:, idx]  # (B, g, 4, 4)
-                local = torch.einsum("bgij,bnj->bgni", t[..., :3, :3], p) + t[..., None, :3, 3]
-                if kind == "box":
-                    d = primitive_sdf(kind, local, size[None, :, None, :])
-                else:
-                    d = primitive_sdf(kind, local, size.T[:, None, :, None])
-                d = d.min(dim=1).values
-                best = d if best is None else torch.minimum(best, d)
-            out.append(best)
-        return torch.cat(out, dim=1)
+        shape_world = pose.links[:, self.shape_link] @ torch.linalg.inv(self.shape_inv_pose)[None]  # (B, G, 4, 4)
+        centres = shape_world[..., :3, 3]
+        bound = torch.cdist(centres, pts) - self.shape_radius[None, :, None]  # (B, G, N)
+        near = bound < exact_within
+        b, g, n = near.nonzero(as_tuple=True)
+        full = bound.clone()
+        if b.numel():
+            to_shape = torch.linalg.inv(shape_world)[b, g]  # (M, 4, 4)
+            local = (to_shape[:, :3, :3] @ pts[b, n][..., None]).squeeze(-1) + to_shape[:, :3, 3]
+            exact = torch.empty_like(local[:, 0])
+            for kind, idx_mask, size in self._shape_kind_tables:
+                sel = idx_mask[g]
+                if sel.any():
+                    sz = size[g[sel]]
+                    args = sz if kind == "box" else sz.T
+                    exact = exact.index_put((sel.nonzero(as_tuple=True)[0],), primitive_sdf(kind, local[sel], args))
+            full = full.index_put((b, g, n), exact)
+        return full.min(dim=1).values
 
     def distance_to_sdf(self, pose: HandPose, sdf) -> torch.Tensor:
         """(B, P) signed distance of each hand surface point to the object of an SdfGrid (negative = inside it)."""

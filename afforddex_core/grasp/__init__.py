@@ -1,0 +1,1 @@
+"""Grasps: type conversions (and, later, generation and optimisation)."""

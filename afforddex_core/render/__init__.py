@@ -1,0 +1,1 @@
+"""Headless PNG rendering of clouds, affordance heatmaps and posed hands."""
