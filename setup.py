@@ -18,7 +18,6 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/launch", sorted(glob("launch/*.py") + glob("launch/*.yaml"))),
         (f"share/{PACKAGE}/params", sorted(glob("params/*.yaml"))),
-        (f"share/{PACKAGE}/hand_configs", sorted(glob("afforddex_core/hand/configs/*.yaml"))),
     ],
     # Pinned; ROS 2 itself (rclpy, message packages, afforddex_msgs) comes from
     # the ROS 2 Jazzy wheels or a ROS installation and is listed in package.xml.
