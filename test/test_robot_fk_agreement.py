@@ -69,6 +69,7 @@ def test_arm_end_effector_and_fingertips_agree(robot):
     sites = [s.name for s in desc.sites]
     mj, ur = mujoco_sites(desc, q, sites), urdf_sites(desc, q, sites)
     import pytorch_kinematics.mjcf  # noqa: F401  (HandModel's import patches its joint map)
+
     from afforddex_core.hand import model as _patched  # noqa: F401
 
     chain = pk.build_chain_from_mjcf(to_mjcf(desc)).to(dtype=torch.float64)

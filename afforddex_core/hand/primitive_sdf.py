@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import torch
 
-_EPS = 1e-12
+_EPS = 1e-20
 
 
 def _norm(v: torch.Tensor) -> torch.Tensor:

@@ -32,6 +32,28 @@ def _inside_other_shapes(points: np.ndarray, shapes: list[LinkShape], own: int, 
     return hidden
 
 
+def _onto_round_surface(s: LinkShape, pts: np.ndarray, nrm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Move points sampled on a tessellated capsule/cylinder/sphere onto the exact surface."""
+    inv = np.linalg.inv(s.pose)
+    local = pts @ inv[:3, :3].T + inv[:3, 3]
+    r = s.size[0]
+    half = s.size[1] if len(s.size) > 1 else 0.0
+    axis_pt = np.zeros_like(local)
+    if s.kind == "capsule":
+        axis_pt[:, 2] = np.clip(local[:, 2], -half, half)
+    elif s.kind == "cylinder":
+        axis_pt[:, 2] = local[:, 2]
+        on_cap = np.abs(np.abs(local[:, 2]) - half) < 1e-9
+    radial = local - axis_pt
+    length = np.linalg.norm(radial, axis=1, keepdims=True)
+    unit = radial / np.maximum(length, 1e-12)
+    new_local, new_n = axis_pt + unit * r, unit
+    if s.kind == "cylinder":  # cap points keep their place and axial normal
+        new_local[on_cap] = local[on_cap]
+        new_n[on_cap] = np.sign(local[on_cap, 2:3]) * np.array([0.0, 0.0, 1.0])
+    return new_local @ s.pose[:3, :3].T + s.pose[:3, 3], new_n @ s.pose[:3, :3].T
+
+
 def sample_link_surfaces(shapes: list[LinkShape], link_names: list[str], count: int, seed: int = 0,
                          keep=None) -> LinkPoints:
     """`count` points spread by area over the visible surface of all shapes.
@@ -49,6 +71,8 @@ def sample_link_surfaces(shapes: list[LinkShape], link_names: list[str], count: 
         n = max(8, int(np.ceil(mesh.area * 4e5)))  # ~40 candidates per cm^2
         pts, faces = trimesh.sample.sample_surface(mesh, n, seed=int(rng.integers(2**31)))
         nrm = mesh.face_normals[faces]
+        if s.mesh is None and s.kind != "box":
+            pts, nrm = _onto_round_surface(s, pts, nrm)
         siblings = [shapes[j] for j in by_link[s.link]]
         visible = ~_inside_other_shapes(pts, siblings, by_link[s.link].index(i))
         if keep is not None:
