@@ -32,6 +32,9 @@ setup(
         "trimesh==5.2.0",
         "scipy==1.16.3",
         "matplotlib==3.11.2",
+        "open3d-cpu==0.20.0",
+        "fpsample==1.0.2",
+        "rosbags==0.11.9",
     ],
     extras_require={
         "test": [
@@ -49,6 +52,8 @@ setup(
             "afforddex = afforddex_ros.cli:main",
             "mock_gen3_driver = afforddex_ros.mock_gen3_driver:main",
             "mock_leap_driver = afforddex_ros.mock_leap_driver:main",
+            "cloud_fusion = afforddex_ros.cloud_fusion:main",
+            "cloud_replay = afforddex_ros.cloud_replay:main",
         ],
     },
 )

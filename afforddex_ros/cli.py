@@ -116,6 +116,64 @@ def export_robot(
         typer.echo(f"wrote {out}")
 
 
+@app.command("make-demo-bag")
+def make_demo_bag(out: Path = typer.Argument(..., help="bag folder to create"),
+                  seed: int = typer.Option(0, help="depth-noise seed")) -> None:
+    """Write the demo bag: a mug on a table seen by the Gen3 wrist camera along a path (deterministic)."""
+    from afforddex_core.perception.bags import BagError
+    from afforddex_core.perception.demo_bag import make_demo_bag as make
+
+    try:
+        make(out, seed=seed)
+    except BagError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    typer.echo(f"wrote {out}")
+
+
+@app.command()
+def replay(
+    bag: Path = typer.Argument(..., help="rosbag2 bag (folder) to replay"),
+    rate: float = typer.Option(1.0, help="playback speed factor"),
+    loop: bool = typer.Option(False, help="start over at the end"),
+) -> None:
+    """Republish a bag with its original timing (the cloud_replay node)."""
+    from afforddex_core.perception.bags import BagError, open_bag
+    from afforddex_ros.cloud_replay import main as replay_main
+
+    try:
+        open_bag(bag).close()
+    except BagError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    args = ["cloud_replay", "--ros-args", "-p", f"bag:={bag}", "-p", f"rate:={rate}", "-p",
+            f"loop:={'true' if loop else 'false'}"]
+    raise typer.Exit(replay_main(args))
+
+
+@app.command()
+def record(
+    bag: Path = typer.Argument(..., help="bag folder to create (MCAP)"),
+    topics: list[str] = typer.Option(["/camera/depth/image_raw", "/camera/depth/camera_info", "/camera/depth/pose",
+                                      "/joint_states", "/afforddex/command"], "--topic", help="topic to record"),
+    duration: float = typer.Option(0.0, help="seconds to record (0 = until Ctrl-C)"),
+) -> None:
+    """Record topics (depth, camera info, poses, joint states, commands) to a rosbag2 MCAP bag."""
+    from afforddex_ros.recorder import record as run_record
+
+    raise typer.Exit(run_record(bag, topics, duration))
+
+
+@app.command("bench-fusion")
+def bench_fusion(repeats: int = typer.Option(20, min=1, help="timed repeats")) -> None:
+    """Time fusing five 640x480 depth frames into a 4096-point cloud."""
+    from afforddex_core.perception.benchmark import run
+
+    r = run(repeats)
+    typer.echo(f"fused {r['frames']} frames (640x480) into {r['points']} points over {repeats} runs: "
+               f"min {r['min_ms']:.1f} ms, median {r['median_ms']:.1f} ms, max {r['max_ms']:.1f} ms")
+
+
 @app.command()
 def version() -> None:
     """Print the version."""

@@ -1,0 +1,1 @@
+"""Perception: camera frames, depth to points, multi-view fusion, virtual RGB-D cameras, bags."""

@@ -1,0 +1,76 @@
+"""Node `cloud_replay`: republish a rosbag2 bag with its original timing (times `rate`), optionally looping.
+
+Messages go out as their recorded CDR bytes, so subscribers see exactly what was recorded.
+"""
+
+from __future__ import annotations
+
+import time
+
+from rclpy.node import Node
+
+from afforddex_core.perception.bags import BagError, read_messages
+from afforddex_ros.msg_types import message_class
+from afforddex_ros.node_main import run_node
+from afforddex_ros.params import declare
+
+
+class CloudReplay(Node):
+    def __init__(self) -> None:
+        super().__init__("cloud_replay")
+        bag = declare(self, "bag", "", "Path of the rosbag2 bag (folder or .mcap) to replay")
+        self.rate = declare(self, "rate", 1.0, "Playback speed factor", low=0.01, high=100.0)
+        self.loop = declare(self, "loop", False, "Start over at the end")
+        self.exit_when_done = declare(self, "exit_when_done", True, "End the node after the last message")
+        wait_topic = declare(self, "wait_for_subscriber", "", "Hold playback until this topic has a subscriber")
+        self.wait_timeout = declare(self, "wait_timeout_s", 30.0, "Longest wait for that subscriber (s)",
+                                    low=0.0, high=3600.0)
+        topics = declare(self, "topics", [""], "Topics to replay (empty: all)", element=str)
+        if not bag:
+            raise ValueError("parameter 'bag' is required")
+        wanted = [t for t in topics if t] or None
+        try:
+            self.messages = list(read_messages(bag, wanted))
+        except BagError as exc:
+            raise ValueError(str(exc)) from exc
+        if not self.messages:
+            raise ValueError(f"{bag} has no messages to replay")
+        self.pubs = {}
+        for topic, msgtype, _, _ in self.messages:
+            if topic not in self.pubs:
+                self.pubs[topic] = self.create_publisher(message_class(msgtype), topic, 50)
+        self.wait_topic = wait_topic
+        self.waited_since = time.monotonic()
+        self.index, self.start = 0, None
+        self.create_timer(0.002, self.on_tick)
+        span = (self.messages[-1][2] - self.messages[0][2]) * 1e-9
+        self.get_logger().info(f"replaying {len(self.messages)} messages on {len(self.pubs)} topics, "
+                               f"{span:.1f} s at x{self.rate}")
+
+    def on_tick(self) -> None:
+        if self.start is None:
+            pub = self.pubs.get(self.wait_topic)
+            ready = not self.wait_topic or (pub is not None and pub.get_subscription_count() > 0)
+            if not ready and time.monotonic() - self.waited_since < self.wait_timeout:
+                return
+            self.start = time.monotonic()
+        t0 = self.messages[0][2]
+        elapsed = (time.monotonic() - self.start) * self.rate
+        while self.index < len(self.messages) and (self.messages[self.index][2] - t0) * 1e-9 <= elapsed:
+            topic, _, _, raw = self.messages[self.index]
+            self.pubs[topic].publish(raw)
+            self.index += 1
+        if self.index >= len(self.messages):
+            if self.loop:
+                self.index, self.start = 0, time.monotonic()
+            elif self.exit_when_done:
+                self.get_logger().info("replay finished")
+                raise SystemExit(0)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(CloudReplay, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
