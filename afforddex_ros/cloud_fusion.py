@@ -53,6 +53,8 @@ class CloudFusion(Node):
         self.world_frame = declare(self, "world_frame", "world", "frame_id of poses and the fused cloud")
         max_age = declare(self, "max_pose_age_s", 0.05, "Largest stamp gap between a frame and its pose (s)",
                           low=0.0, high=10.0)
+        max_wait = declare(self, "max_wait_s", 1.0, "How long a frame waits for its pose and CameraInfo (s)",
+                           low=0.0, high=60.0)
         base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0],
                        "world_from_base of the arm: x y z roll pitch yaw (m, rad)")
         mount = declare(self, "camera_mount", [*DEFAULT_CAMERA_MOUNT[:3, 3], *matrix_to_rpy(DEFAULT_CAMERA_MOUNT[:3, :3])],
@@ -68,9 +70,10 @@ class CloudFusion(Node):
         self.wrist = WristCamera(base=Pose.from_rpy(base[:3], base[3:]).matrix,
                                  mount=Pose.from_rpy(mount[:3], mount[3:]).matrix)
         self.poses = PoseHistory(max_age)
-        self.collector = FrameCollector(window=window if self.mode == "sliding_window" else 0)
+        self.collector = FrameCollector(window=window if self.mode == "sliding_window" else 0, max_wait=max_wait)
         self.capturing = self.mode == "sliding_window"
         self.intrinsics = None
+        self.received = {"depth": 0, "camera_info": 0, "pose": 0}
         self.cloud_pub = self.create_publisher(PointCloud2, cloud_topic, LATCHED)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(Image, depth_topic, self.on_depth, 10)
@@ -82,16 +85,21 @@ class CloudFusion(Node):
         self.create_service(Trigger, "~/start_capture", self.on_start)
         self.create_service(Trigger, "~/finish_capture", self.on_finish)
         self.create_timer(1.0, self.publish_diagnostics)
+        self.create_timer(0.1, self._process_pending)  # frames whose pose or CameraInfo never comes time out
         self.get_logger().info(f"cloud_fusion ready ({self.mode}, poses from {self.pose_source}) -> {cloud_topic}")
 
     # ----- inputs -----
     def on_info(self, msg: CameraInfo) -> None:
+        self.received["camera_info"] += 1
         try:
             self.intrinsics = intrinsics_from_camera_info(msg.width, msg.height, msg.k)
         except FrameError as exc:
             self._skip(exc)
+            return
+        self._process_pending()
 
     def on_pose(self, msg: PoseStamped) -> None:
+        self.received["pose"] += 1
         if msg.header.frame_id and msg.header.frame_id != self.world_frame:
             self._skip(FrameError("bad_pose", f"pose in frame '{msg.header.frame_id}', expected "
                                               f"'{self.world_frame}'"))
@@ -101,8 +109,11 @@ class CloudFusion(Node):
             self.poses.add(time_to_s(msg.header.stamp), pose_to_matrix((p.x, p.y, p.z), (o.x, o.y, o.z, o.w)))
         except FrameError as exc:
             self._skip(exc)
+            return
+        self._process_pending()
 
     def on_joints(self, msg: JointState) -> None:
+        self.received["pose"] += 1
         names = list(msg.name)
         missing = [n for n in GEN3_6DOF.names if n not in names]
         if missing or len(msg.position) != len(names):
@@ -114,8 +125,10 @@ class CloudFusion(Node):
             self._skip(FrameError("bad_pose", "joint state contains NaN/inf"))
             return
         self.poses.add(time_to_s(msg.header.stamp), self.wrist.pose(q))
+        self._process_pending()
 
     def on_depth(self, msg: Image) -> None:
+        self.received["depth"] += 1
         if not self.capturing:
             return
         try:
@@ -124,12 +137,22 @@ class CloudFusion(Node):
             self.collector.skip(exc)
             self._report_skip(exc)
             return
-        try:  # offer() counts its own rejections
-            self.collector.offer(depth, self.intrinsics, self.poses, time_to_s(msg.header.stamp), msg.header.frame_id)
-        except FrameError as exc:
-            self._report_skip(exc)
+        skipped_before = sum(self.collector.skipped.values())
+        self.collector.submit(depth, time_to_s(msg.header.stamp), msg.header.frame_id, self._now())
+        if sum(self.collector.skipped.values()) > skipped_before:
+            self._report_skip(FrameError("no_valid_depth", self.collector.last_reason))
+        self._process_pending()
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _process_pending(self, final: bool = False) -> None:
+        if not self.collector.pending:
             return
-        if self.mode == "sliding_window":
+        accepted, errors = self.collector.process(self.intrinsics, self.poses, self._now(), final)
+        for exc in errors:
+            self._report_skip(exc)
+        if accepted and self.mode == "sliding_window":
             self._fuse_and_publish()
 
     # ----- services -----
@@ -140,6 +163,7 @@ class CloudFusion(Node):
         return res
 
     def on_finish(self, _req, res):
+        self._process_pending(final=True)
         self.capturing = self.mode == "sliding_window"
         res.success, res.message = self._fuse_and_publish()
         if self.mode == "triggered":
@@ -150,8 +174,8 @@ class CloudFusion(Node):
     def _fuse_and_publish(self) -> tuple[bool, str]:
         frames = list(self.collector.frames)
         if not frames:
-            return False, "no usable frames were captured" + (f" (last problem: {self.collector.last_reason})"
-                                                              if self.collector.last_reason else "")
+            return False, (f"no usable frames were captured (received {self.received})"
+                           + (f"; last problem: {self.collector.last_reason}" if self.collector.last_reason else ""))
         try:
             cloud = fuse_frames(frames, self.config)
         except ValueError as exc:
@@ -177,6 +201,7 @@ class CloudFusion(Node):
         status.values = [KeyValue(key="accepted", value=str(c.accepted)),
                          KeyValue(key="skipped", value=str(sum(c.skipped.values())))]
         status.values += [KeyValue(key=f"skipped_{k}", value=str(v)) for k, v in sorted(c.skipped.items())]
+        status.values += [KeyValue(key=f"received_{k}", value=str(v)) for k, v in self.received.items()]
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(msg)

@@ -22,7 +22,8 @@ class CloudReplay(Node):
         self.rate = declare(self, "rate", 1.0, "Playback speed factor", low=0.01, high=100.0)
         self.loop = declare(self, "loop", False, "Start over at the end")
         self.exit_when_done = declare(self, "exit_when_done", True, "End the node after the last message")
-        wait_topic = declare(self, "wait_for_subscriber", "", "Hold playback until this topic has a subscriber")
+        wait_topics = declare(self, "wait_for_subscribers", [""],
+                              "Hold playback until each of these topics has a subscriber", element=str)
         self.wait_timeout = declare(self, "wait_timeout_s", 30.0, "Longest wait for that subscriber (s)",
                                     low=0.0, high=3600.0)
         topics = declare(self, "topics", [""], "Topics to replay (empty: all)", element=str)
@@ -39,9 +40,12 @@ class CloudReplay(Node):
         for topic, msgtype, _, _ in self.messages:
             if topic not in self.pubs:
                 self.pubs[topic] = self.create_publisher(message_class(msgtype), topic, 50)
-        self.wait_topic = wait_topic
+        self.wait_topics = [t for t in wait_topics if t]
+        unknown = [t for t in self.wait_topics if t not in self.pubs]
+        if unknown:
+            raise ValueError(f"wait_for_subscribers names topics the bag does not have: {unknown}")
         self.waited_since = time.monotonic()
-        self.index, self.start = 0, None
+        self.index, self.start, self.finished = 0, None, False
         self.create_timer(0.002, self.on_tick)
         span = (self.messages[-1][2] - self.messages[0][2]) * 1e-9
         self.get_logger().info(f"replaying {len(self.messages)} messages on {len(self.pubs)} topics, "
@@ -49,8 +53,7 @@ class CloudReplay(Node):
 
     def on_tick(self) -> None:
         if self.start is None:
-            pub = self.pubs.get(self.wait_topic)
-            ready = not self.wait_topic or (pub is not None and pub.get_subscription_count() > 0)
+            ready = all(self.pubs[t].get_subscription_count() > 0 for t in self.wait_topics)
             if not ready and time.monotonic() - self.waited_since < self.wait_timeout:
                 return
             self.start = time.monotonic()
@@ -63,8 +66,11 @@ class CloudReplay(Node):
         if self.index >= len(self.messages):
             if self.loop:
                 self.index, self.start = 0, time.monotonic()
-            elif self.exit_when_done:
-                self.get_logger().info("replay finished")
+                return
+            if not self.finished:
+                self.finished = True
+                self.get_logger().info(f"replay finished: {len(self.messages)} messages")
+            if self.exit_when_done:
                 raise SystemExit(0)
 
 

@@ -29,6 +29,13 @@ def _type_of(default: Any, element: type | None) -> int:
     return _TYPES[type(default)]
 
 
+def _plain(value: Any) -> Any:
+    """numpy scalars (and lists of them) as the Python types ROS parameters take."""
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value.item() if hasattr(value, "item") and not isinstance(value, (str, bytes)) else value
+
+
 def declare(
     node: Node,
     name: str,
@@ -45,6 +52,7 @@ def declare(
     Read-only by default: the nodes read their parameters once at start, so a
     later change would silently do nothing; read-only makes ROS refuse it.
     """
+    default = _plain(default)
     ptype = _type_of(default, element)
     desc = ParameterDescriptor(name=name, type=ptype, description=description, read_only=read_only)
     if low is not None and high is not None:

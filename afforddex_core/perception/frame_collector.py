@@ -27,6 +27,10 @@ class PoseHistory:
         self._stamps.append(stamp)
         self._poses.append(pose)
 
+    @property
+    def newest(self) -> float | None:
+        return self._stamps[-1] if self._stamps else None
+
     def at(self, stamp: float) -> np.ndarray:
         if not self._stamps:
             raise FrameError("missing_pose", "no camera pose received yet")
@@ -41,37 +45,67 @@ class PoseHistory:
 
 
 @dataclass
+class _Pending:
+    depth: np.ndarray
+    stamp: float
+    frame_id: str
+    arrived: float
+
+
+@dataclass
 class FrameCollector:
-    """Validated frames waiting to be fused, and the counts of accepted and skipped ones."""
+    """Validated frames waiting to be fused, and the counts of accepted and skipped ones.
+
+    Frames may arrive before their CameraInfo or pose (topics are not ordered across each
+    other), so a frame waits up to `max_wait` seconds for what it lacks before it is skipped.
+    """
 
     window: int = 0  # > 0: keep only the newest `window` frames (sliding window)
     min_valid_fraction: float = 0.01
+    max_wait: float = 1.0
     frames: list[CameraFrame] = field(default_factory=list)
+    pending: list[_Pending] = field(default_factory=list)
     skipped: Counter = field(default_factory=Counter)
     accepted: int = 0
     last_reason: str = ""
 
-    def offer(self, depth: np.ndarray, intrinsics: Intrinsics | None, pose_history: PoseHistory, stamp: float,
-              frame_id: str) -> CameraFrame:
-        """Validate one frame; raise FrameError (after counting it) when it cannot be used."""
-        try:
-            if intrinsics is None:
-                raise FrameError("no_camera_info", "no CameraInfo received yet")
-            if depth.shape != (intrinsics.height, intrinsics.width):
-                raise FrameError("size_mismatch", f"depth is {depth.shape[1]}x{depth.shape[0]} but CameraInfo "
-                                                  f"says {intrinsics.width}x{intrinsics.height}")
-            valid = np.mean(depth > 0)
-            if valid < self.min_valid_fraction:
-                raise FrameError("no_valid_depth", f"only {valid:.1%} of the pixels have depth")
-            frame = CameraFrame(depth, intrinsics, pose_history.at(stamp), stamp=stamp, frame_id=frame_id)
-        except FrameError as exc:
-            self.skip(exc)
-            raise
+    def submit(self, depth: np.ndarray, stamp: float, frame_id: str, now: float) -> None:
+        valid = float(np.mean(depth > 0))
+        if valid < self.min_valid_fraction:
+            self.skip(FrameError("no_valid_depth", f"only {valid:.1%} of the pixels have depth"))
+            return
+        self.pending.append(_Pending(depth, stamp, frame_id, now))
+
+    def process(self, intrinsics: Intrinsics | None, poses: PoseHistory, now: float,
+                final: bool = False) -> tuple[int, list[FrameError]]:
+        """Accept every pending frame that now has what it needs; skip the hopeless and the timed-out."""
+        accepted, errors, keep = 0, [], []
+        for p in self.pending:
+            try:
+                self._accept(p, intrinsics, poses)
+                accepted += 1
+            except FrameError as exc:
+                waitable = exc.kind in ("no_camera_info", "missing_pose") or (
+                    exc.kind == "stale_pose" and (poses.newest or -np.inf) < p.stamp + poses.max_age)
+                if waitable and not final and now - p.arrived < self.max_wait:
+                    keep.append(p)
+                else:
+                    self.skip(exc)
+                    errors.append(exc)
+        self.pending = keep
+        return accepted, errors
+
+    def _accept(self, p: _Pending, intrinsics: Intrinsics | None, poses: PoseHistory) -> None:
+        if intrinsics is None:
+            raise FrameError("no_camera_info", "no CameraInfo received yet")
+        if p.depth.shape != (intrinsics.height, intrinsics.width):
+            raise FrameError("size_mismatch", f"depth is {p.depth.shape[1]}x{p.depth.shape[0]} but CameraInfo "
+                                              f"says {intrinsics.width}x{intrinsics.height}")
+        frame = CameraFrame(p.depth, intrinsics, poses.at(p.stamp), stamp=p.stamp, frame_id=p.frame_id)
         self.accepted += 1
         self.frames.append(frame)
         if self.window > 0:
             del self.frames[: max(0, len(self.frames) - self.window)]
-        return frame
 
     def skip(self, exc: FrameError) -> None:
         self.skipped[exc.kind] += 1
@@ -79,3 +113,4 @@ class FrameCollector:
 
     def clear(self) -> None:
         self.frames.clear()
+        self.pending.clear()

@@ -1,0 +1,191 @@
+"""cloud_fusion and cloud_replay across processes: the demo bag, both pose sources, bad frames."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from scipy.spatial import cKDTree
+from sensor_msgs.msg import CameraInfo, Image, PointCloud2
+from std_srvs.srv import Trigger
+
+from afforddex_core.perception.bags import read_frames
+from afforddex_core.perception.camera import Intrinsics, look_at
+from afforddex_core.perception.demo_bag import make_demo_bag
+from afforddex_core.perception.demo_scene import mug_scene
+from afforddex_core.perception.fusion import FusionConfig, fuse_frames
+from afforddex_core.perception.ros_formats import encode_depth_16uc1, matrix_to_pose
+from afforddex_ros.pointcloud import from_pointcloud2
+from ros_fixtures import wait_for
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+CLOUD = "/afforddex/scene_cloud"
+
+
+@pytest.fixture(scope="module")
+def demo_bag(tmp_path_factory):
+    return make_demo_bag(tmp_path_factory.mktemp("bags") / "demo")
+
+
+def fusion_node(**params):
+    return {"name": "cloud_fusion", "executable": "cloud_fusion", "parameters": [params] if params else []}
+
+
+def replay_node(bag, rate=2.0):
+    return {"name": "cloud_replay", "executable": "cloud_replay", "exit_ends_launch": False, "respawn": False,
+            "parameters": [{"bag": str(bag), "rate": rate, "exit_when_done": False,
+                            "wait_for_subscribers": ["/camera/depth/image_raw", "/camera/depth/camera_info"]}]}
+
+
+def capture_through_replay(probe, launch, bag, pose_source: str, name: str) -> np.ndarray:
+    launch([fusion_node(pose_source=pose_source)], name=f"fusion_{name}")
+    probe.collect(PointCloud2, CLOUD, LATCHED)
+    assert probe.call(Trigger, "/cloud_fusion/start_capture", Trigger.Request(), timeout=30).success
+    replay = launch([replay_node(bag)], name=f"replay_{name}")
+    wait_for(lambda: "replay finished" in replay.output(), 60, "the replay to finish")
+    time.sleep(0.5)  # the last frame's processing
+    res = probe.call(Trigger, "/cloud_fusion/finish_capture", Trigger.Request(), timeout=30)
+    assert res.success, res.message
+    assert res.message.startswith("fused 6 frames"), res.message
+    msg = wait_for(lambda: probe.messages(CLOUD), 10, "the fused cloud")[-1]
+    assert msg.header.frame_id == "world" and msg.width == 4096
+    return from_pointcloud2(msg, ["x", "y", "z", "normal_x", "normal_y", "normal_z"])
+
+
+def max_nn(a: np.ndarray, b: np.ndarray) -> float:
+    return float(max(cKDTree(b).query(a)[0].max(), cKDTree(a).query(b)[0].max()))
+
+
+def test_replayed_bag_fuses_like_its_frames(probe, launch, demo_bag):
+    via_ros = capture_through_replay(probe, launch, demo_bag, "pose_topic", "pose")
+    direct = fuse_frames(read_frames(demo_bag), FusionConfig())
+    gap = max_nn(via_ros[:, :3], direct.points)
+    print(f"replayed vs direct fusion: largest nearest-neighbour gap {gap * 1e3:.2f} mm")
+    assert gap <= FusionConfig().voxel
+
+
+def test_joint_states_and_pose_topic_give_the_same_cloud(probe, launch, demo_bag):
+    from_joints = capture_through_replay(probe, launch, demo_bag, "joint_states", "joints")
+    direct = fuse_frames(read_frames(demo_bag), FusionConfig())
+    gap = max_nn(from_joints[:, :3], direct.points)
+    print(f"joint-state poses vs recorded poses: largest nearest-neighbour gap {gap * 1e3:.2f} mm")
+    assert gap <= FusionConfig().voxel
+
+
+def test_late_joiners_get_the_latest_cloud(probe, launch, demo_bag):
+    capture_through_replay(probe, launch, demo_bag, "pose_topic", "late")
+    import rclpy
+
+    late = rclpy.create_node("late_joiner")
+    got = []
+    late.create_subscription(PointCloud2, CLOUD, got.append, LATCHED)
+    deadline = time.monotonic() + 10
+    while not got and time.monotonic() < deadline:
+        rclpy.spin_once(late, timeout_sec=0.1)
+    late.destroy_node()
+    assert got and got[0].width == 4096
+
+
+def _image(depth_m=None, encoding="16UC1", stamp=0.0, width=640, height=480, data=None):
+    msg = Image(encoding=encoding, width=width, height=height)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp), int((stamp % 1) * 1e9)
+    msg.header.frame_id = "camera_depth_optical_frame"
+    if depth_m is not None:
+        h, w, step, raw = encode_depth_16uc1(depth_m)
+        msg.height, msg.width, msg.step, msg.data = h, w, step, raw
+    else:
+        msg.step, msg.data = width * 2, data if data is not None else bytes(width * height * 2)
+    return msg
+
+
+def _info(k: Intrinsics, stamp: float) -> CameraInfo:
+    msg = CameraInfo(width=k.width, height=k.height, k=k.matrix.reshape(-1).tolist())
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp), int((stamp % 1) * 1e9)
+    return msg
+
+
+def _pose(m: np.ndarray, stamp: float) -> PoseStamped:
+    (x, y, z), (qx, qy, qz, qw) = matrix_to_pose(m)
+    msg = PoseStamped()
+    msg.header.frame_id = "world"
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp), int((stamp % 1) * 1e9)
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = x, y, z
+    msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z, msg.pose.orientation.w = qx, qy, qz, qw
+    return msg
+
+
+def test_bad_frames_are_skipped_counted_and_the_next_good_frame_fuses(probe, launch):
+    lp = launch([fusion_node(max_wait_s=0.5)], name="fusion_bad")
+    probe.collect(DiagnosticArray, "/diagnostics")
+    probe.collect(PointCloud2, CLOUD, LATCHED)
+    pubs = {"depth": probe.node.create_publisher(Image, "/camera/depth/image_raw", 10),
+            "info": probe.node.create_publisher(CameraInfo, "/camera/depth/camera_info", 10),
+            "pose": probe.node.create_publisher(PoseStamped, "/camera/depth/pose", 10)}
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs.values()), 30, "cloud_fusion's subscriptions")
+    assert probe.call(Trigger, "/cloud_fusion/start_capture", Trigger.Request()).success
+    k = Intrinsics.default()
+    scene = mug_scene()
+    views = [look_at((0.35 * np.cos(a), 0.35 * np.sin(a), 0.3), (0, 0, 0.05)) for a in np.radians([0, 72, 144, 216, 288])]
+    t0 = 100.0
+    good = scene.render(views[0], k).frame.depth
+    pubs["depth"].publish(_image(good, stamp=t0))  # no CameraInfo comes within max_wait_s
+    time.sleep(1.0)
+    pubs["info"].publish(_info(k, t0))
+    time.sleep(0.2)
+    pubs["depth"].publish(_image(good, stamp=t0))  # no pose comes within max_wait_s
+    time.sleep(1.0)
+    pubs["pose"].publish(_pose(views[0], t0))
+    time.sleep(0.2)
+    pubs["depth"].publish(_image(good, encoding="rgb8", stamp=t0))  # wrong encoding
+    pubs["depth"].publish(_image(good[:240, :320], stamp=t0))  # size differs from CameraInfo
+    pubs["depth"].publish(_image(np.zeros((480, 640)), stamp=t0))  # no valid depth
+    pubs["depth"].publish(_image(np.full((480, 640), np.nan), stamp=t0))  # all NaN
+    pubs["depth"].publish(_image(stamp=t0, data=b"\x01\x02"))  # truncated data
+    pubs["pose"].publish(_pose(np.full((4, 4), np.nan), t0 + 1))  # NaN pose
+    pubs["pose"].publish(_pose(views[0], t0 + 20))
+    time.sleep(0.2)
+    pubs["depth"].publish(_image(good, stamp=t0 + 5.0))  # poses exist before and after, none near it
+    expected = {"no_camera_info": 1, "missing_pose": 1, "bad_encoding": 1, "size_mismatch": 2,
+                "no_valid_depth": 2, "stale_pose": 1, "bad_pose": 1}
+
+    def counts():
+        msgs = probe.messages("/diagnostics")
+        if not msgs:
+            return {}
+        return {kv.key[len("skipped_"):]: int(kv.value) for kv in msgs[-1].status[0].values
+                if kv.key.startswith("skipped_")}
+
+    try:
+        wait_for(lambda: counts() == expected, 10, "the expected skip counts")
+    finally:
+        print("skip counts on /diagnostics:", counts())
+    for i, pose in enumerate(views):  # then good frames fuse
+        t = t0 + 30 + i
+        pubs["pose"].publish(_pose(pose, t))
+        time.sleep(0.05)
+        pubs["depth"].publish(_image(scene.render(pose, k).frame.depth, stamp=t))
+    time.sleep(0.5)
+    res = probe.call(Trigger, "/cloud_fusion/finish_capture", Trigger.Request())
+    assert res.success and res.message.startswith("fused 5 frames"), res.message
+    assert lp.proc.poll() is None, "cloud_fusion must keep running"
+    out = lp.output()
+    for reason in ("no CameraInfo", "no camera pose received", "unsupported depth encoding", "CameraInfo says",
+                   "of the pixels have depth", "ms from the frame", "NaN/inf"):
+        assert reason in out, reason
+
+
+def test_finish_without_frames_says_why(probe, launch):
+    launch([fusion_node()], name="fusion_empty")
+    res = probe.call(Trigger, "/cloud_fusion/finish_capture", Trigger.Request(), timeout=30)
+    assert not res.success and "no usable frames" in res.message
+
+
+def test_sliding_window_publishes_on_each_frame(probe, launch, demo_bag):
+    launch([fusion_node(mode="sliding_window", window_frames=3)], name="fusion_window")
+    probe.collect(PointCloud2, CLOUD, LATCHED)
+    launch([replay_node(demo_bag, rate=3.0)], name="replay_window")
+    wait_for(lambda: len(probe.messages(CLOUD)) >= 4, 30, "several sliding-window clouds")
