@@ -1,0 +1,52 @@
+"""Perception commands: make-demo-bag, replay, record, bench-fusion."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+from afforddex_core.perception.bags import read_messages
+from ros_fixtures import wait_for
+
+
+def cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "afforddex_ros.cli", *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_make_demo_bag_refuses_to_overwrite(tmp_path):
+    assert cli("make-demo-bag", str(tmp_path / "demo")).returncode == 0
+    res = cli("make-demo-bag", str(tmp_path / "demo"))
+    assert res.returncode == 2 and "exists" in res.stderr
+
+
+def test_replay_of_a_non_bag_is_a_clear_error(tmp_path):
+    (tmp_path / "x.mcap").write_bytes(b"garbage")
+    res = cli("replay", str(tmp_path / "x.mcap"))
+    assert res.returncode == 2 and "not a readable rosbag2 bag" in res.stderr
+
+
+def test_record_what_replay_publishes(tmp_path):
+    demo = tmp_path / "demo"
+    assert cli("make-demo-bag", str(demo)).returncode == 0
+    rec = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "record", str(tmp_path / "rec"), "--topic",
+                            "/afforddex/command", "--topic", "/joint_states", "--duration", "9"],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    time.sleep(3.0)  # the recorder discovers topics as they appear
+    play = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "replay", str(demo), "--rate", "2.0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert play.wait(timeout=60) == 0, play.stdout.read()
+    out, _ = rec.communicate(timeout=60)
+    assert rec.returncode == 0, out
+    msgs = wait_for(lambda: list(read_messages(tmp_path / "rec")), 5, "recorded messages")
+    joints = [m for m in msgs if m[0] == "/joint_states"]
+    assert len(joints) > 50, out  # the first few may pass while the recorder discovers the topic
+    assert all(raw == orig for (_, _, _, raw), (_, _, _, orig) in
+               zip(joints[-20:], [m for m in read_messages(demo) if m[0] == "/joint_states"][-20:], strict=True))
+
+
+def test_bench_fusion_prints_its_figures():
+    res = cli("bench-fusion", "--repeats", "3")
+    assert res.returncode == 0, res.stderr
+    assert "fused 5 frames (640x480) into 4096 points" in res.stdout and "median" in res.stdout
