@@ -17,7 +17,7 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/launch", sorted(glob("launch/*.py") + glob("launch/*.yaml"))),
-        (f"share/{PACKAGE}/params", sorted(glob("params/*.yaml"))),
+        (f"share/{PACKAGE}/params", sorted(glob("params/*.yaml") + glob("params/*.xml"))),
     ],
     # Pinned; ROS 2 itself (rclpy, message packages, afforddex_msgs) comes from
     # the ROS 2 Jazzy wheels or a ROS installation and is listed in package.xml.

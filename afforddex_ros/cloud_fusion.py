@@ -53,7 +53,7 @@ class CloudFusion(Node):
         self.world_frame = declare(self, "world_frame", "world", "frame_id of poses and the fused cloud")
         max_age = declare(self, "max_pose_age_s", 0.05, "Largest stamp gap between a frame and its pose (s)",
                           low=0.0, high=10.0)
-        max_wait = declare(self, "max_wait_s", 1.0, "How long a frame waits for its pose and CameraInfo (s)",
+        max_wait = declare(self, "max_wait_s", 10.0, "How long a frame waits for its pose and CameraInfo (s)",
                            low=0.0, high=60.0)
         base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0],
                        "world_from_base of the arm: x y z roll pitch yaw (m, rad)")
@@ -77,11 +77,11 @@ class CloudFusion(Node):
         self.cloud_pub = self.create_publisher(PointCloud2, cloud_topic, LATCHED)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(Image, depth_topic, self.on_depth, 10)
-        self.create_subscription(CameraInfo, info_topic, self.on_info, 10)
+        self.create_subscription(CameraInfo, info_topic, self.on_info, 50)
         if self.pose_source == "pose_topic":
-            self.create_subscription(PoseStamped, pose_topic, self.on_pose, 50)
+            self.create_subscription(PoseStamped, pose_topic, self.on_pose, 200)
         else:
-            self.create_subscription(JointState, joints_topic, self.on_joints, 50)
+            self.create_subscription(JointState, joints_topic, self.on_joints, 200)
         self.create_service(Trigger, "~/start_capture", self.on_start)
         self.create_service(Trigger, "~/finish_capture", self.on_finish)
         self.create_timer(1.0, self.publish_diagnostics)
@@ -183,7 +183,8 @@ class CloudFusion(Node):
             return False, f"fusion failed: {exc}"
         stamp = self.get_clock().now().to_msg()
         self.cloud_pub.publish(to_pointcloud2({"xyz": cloud.points, "normal": cloud.normals}, self.world_frame, stamp))
-        return True, f"fused {len(frames)} frames into {len(cloud.points)} points"
+        return True, (f"fused {len(frames)} frames into {len(cloud.points)} points (received "
+                      f"{self.received}, skipped {dict(self.collector.skipped)})")
 
     def _skip(self, exc: FrameError) -> None:
         self.collector.skip(exc)

@@ -24,8 +24,11 @@ class CloudReplay(Node):
         self.exit_when_done = declare(self, "exit_when_done", True, "End the node after the last message")
         wait_topics = declare(self, "wait_for_subscribers", [""],
                               "Hold playback until each of these topics has a subscriber", element=str)
-        self.wait_timeout = declare(self, "wait_timeout_s", 30.0, "Longest wait for that subscriber (s)",
+        self.wait_timeout = declare(self, "wait_timeout_s", 30.0, "Longest wait for those subscribers (s)",
                                     low=0.0, high=3600.0)
+        self.start_delay = declare(self, "start_delay_s", 1.0,
+                                   "Pause before the first message, so subscribers finish matching (s)",
+                                   low=0.0, high=60.0)
         topics = declare(self, "topics", [""], "Topics to replay (empty: all)", element=str)
         if not bag:
             raise ValueError("parameter 'bag' is required")
@@ -56,7 +59,9 @@ class CloudReplay(Node):
             ready = all(self.pubs[t].get_subscription_count() > 0 for t in self.wait_topics)
             if not ready and time.monotonic() - self.waited_since < self.wait_timeout:
                 return
-            self.start = time.monotonic()
+            self.start = time.monotonic() + self.start_delay
+        if time.monotonic() < self.start:
+            return
         t0 = self.messages[0][2]
         elapsed = (time.monotonic() - self.start) * self.rate
         while self.index < len(self.messages) and (self.messages[self.index][2] - t0) * 1e-9 <= elapsed:

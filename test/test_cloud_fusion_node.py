@@ -35,17 +35,20 @@ def fusion_node(**params):
     return {"name": "cloud_fusion", "executable": "cloud_fusion", "parameters": [params] if params else []}
 
 
-def replay_node(bag, rate=2.0):
+def replay_node(bag, rate=1.5, pose_topic="/camera/depth/pose"):
+    """Replay once every topic cloud_fusion needs is matched (discovery of each topic takes its own time)."""
     return {"name": "cloud_replay", "executable": "cloud_replay", "exit_ends_launch": False, "respawn": False,
-            "parameters": [{"bag": str(bag), "rate": rate, "exit_when_done": False,
-                            "wait_for_subscribers": ["/camera/depth/image_raw", "/camera/depth/camera_info"]}]}
+            "parameters": [{"bag": str(bag), "rate": rate, "exit_when_done": False, "start_delay_s": 3.0,
+                            "wait_for_subscribers": ["/camera/depth/image_raw", "/camera/depth/camera_info",
+                                                     pose_topic]}]}
 
 
 def capture_through_replay(probe, launch, bag, pose_source: str, name: str) -> np.ndarray:
     launch([fusion_node(pose_source=pose_source)], name=f"fusion_{name}")
     probe.collect(PointCloud2, CLOUD, LATCHED)
     assert probe.call(Trigger, "/cloud_fusion/start_capture", Trigger.Request(), timeout=30).success
-    replay = launch([replay_node(bag)], name=f"replay_{name}")
+    pose_topic = "/joint_states" if pose_source == "joint_states" else "/camera/depth/pose"
+    replay = launch([replay_node(bag, pose_topic=pose_topic)], name=f"replay_{name}")
     wait_for(lambda: "replay finished" in replay.output(), 60, "the replay to finish")
     time.sleep(0.5)  # the last frame's processing
     res = probe.call(Trigger, "/cloud_fusion/finish_capture", Trigger.Request(), timeout=30)
@@ -60,19 +63,14 @@ def max_nn(a: np.ndarray, b: np.ndarray) -> float:
     return float(max(cKDTree(b).query(a)[0].max(), cKDTree(a).query(b)[0].max()))
 
 
-def test_replayed_bag_fuses_like_its_frames(probe, launch, demo_bag):
-    via_ros = capture_through_replay(probe, launch, demo_bag, "pose_topic", "pose")
+@pytest.mark.parametrize("pose_source", ["pose_topic", "joint_states"])
+def test_replayed_bag_fuses_like_its_frames_with_either_pose_source(probe, launch, demo_bag, pose_source):
+    """The demo bag through cloud_replay and cloud_fusion gives the cloud of fusing its frames directly,
+    whether the camera pose comes from the recorded PoseStamped or from /joint_states through Gen3 FK."""
+    via_ros = capture_through_replay(probe, launch, demo_bag, pose_source, pose_source)
     direct = fuse_frames(read_frames(demo_bag), FusionConfig())
     gap = max_nn(via_ros[:, :3], direct.points)
-    print(f"replayed vs direct fusion: largest nearest-neighbour gap {gap * 1e3:.2f} mm")
-    assert gap <= FusionConfig().voxel
-
-
-def test_joint_states_and_pose_topic_give_the_same_cloud(probe, launch, demo_bag):
-    from_joints = capture_through_replay(probe, launch, demo_bag, "joint_states", "joints")
-    direct = fuse_frames(read_frames(demo_bag), FusionConfig())
-    gap = max_nn(from_joints[:, :3], direct.points)
-    print(f"joint-state poses vs recorded poses: largest nearest-neighbour gap {gap * 1e3:.2f} mm")
+    print(f"{pose_source}: replayed vs direct fusion, largest nearest-neighbour gap {gap * 1e3:.2f} mm")
     assert gap <= FusionConfig().voxel
 
 

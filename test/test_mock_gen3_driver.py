@@ -67,11 +67,14 @@ def test_three_point_trajectory_reaches_final_point_on_time(arm):
     start = probe.now_s() + 0.3
     pub.publish(trajectory(pts, stamp=start))
     wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 10, "DONE")
-    states = probe.received["/joint_states"]
-    reached = [(time_to_s(m.header.stamp), arrival) for arrival, m in states
-               if np.max(np.abs(positions(m) - final)) <= 1e-3]
-    assert reached, "the arm never came within 1e-3 rad of the final point"
-    stamp_reached = reached[0][0] - start
+
+    def reached_final():
+        return [time_to_s(m.header.stamp) for _, m in list(probe.received["/joint_states"])
+                if np.max(np.abs(positions(m) - final)) <= 1e-3]
+
+    reached = wait_for(reached_final, 5, "a state within 1e-3 rad of the final point")  # states may trail DONE
+    states = list(probe.received["/joint_states"])
+    stamp_reached = reached[0] - start
     assert abs(stamp_reached - 1.5) <= 0.05, f"reached at {stamp_reached:.3f} s, expected 1.5 s +- 50 ms"
     # the middle waypoints are passed through on time as well
     for t_wp, q_wp in pts[:2]:

@@ -43,10 +43,10 @@ def test_cmd_leap_step_within_1e3_after_five_time_constants(hand):
     probe.clear(STATES)
     sent = probe.now_s()
     pubs["cmd_leap"].publish(JointState(position=list(step + LEAP_OFFSET)))
-    time.sleep(8 * TAU)
-    after = [(time_to_s(m.header.stamp) - sent, np.asarray(m.position)) for m in probe.messages(STATES)]
-    at5 = [q for t, q in after if t >= 5 * TAU]
-    assert at5, "no states after five time constants"
+    def after_five_tau():
+        return [np.asarray(m.position) for m in probe.messages(STATES) if time_to_s(m.header.stamp) - sent >= 5 * TAU]
+
+    at5 = wait_for(after_five_tau, 5, "a state stamped five time constants after the command")
     err = float(np.max(np.abs(at5[0] - step)))
     assert err <= 1e-3, f"error {err:.2e} rad after 5 tau"
 
