@@ -161,7 +161,7 @@ class HandModel:
                                         device=self.device)
         self.sphere_local = self._tensor([s[1:4] for s in spheres]).reshape(-1, 3)
         self.sphere_radius = self._tensor([s[4] for s in spheres])
-        mask = sphere_pair_mask(self.link_names, [s[0] for s in spheres], excluded)
+        mask = sphere_pair_mask([s[0] for s in spheres], excluded)
         self.sphere_pairs = torch.as_tensor(np.argwhere(mask).T, device=self.device)  # (2, K)
 
     def _build_sdf_tables(self) -> None:

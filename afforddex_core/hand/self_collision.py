@@ -36,14 +36,12 @@ def inscribed_spheres(shapes: list[LinkShape], min_radius: float) -> list[tuple[
     return out
 
 
-def sphere_pair_mask(links: list[str], sphere_links: list[str], excluded: set[tuple[str, str]]) -> np.ndarray:
-    """(S, S) upper-triangular mask of the sphere pairs that count (distinct spheres, links not excluded)."""
+def sphere_pair_mask(sphere_links: list[str], excluded: set[tuple[str, str]]) -> np.ndarray:
+    """(S, S) upper-triangular mask of the sphere pairs that count: distinct spheres whose
+    (sorted) link pair is not excluded; (link, link) in `excluded` skips pairs on one link."""
     s = len(sphere_links)
     mask = np.zeros((s, s), dtype=bool)
     for i in range(s):
         for j in range(i + 1, s):
-            a, b = sphere_links[i], sphere_links[j]
-            if a == b and excluded is not None and (a, a) in excluded:
-                continue
-            mask[i, j] = tuple(sorted((a, b))) not in excluded
+            mask[i, j] = tuple(sorted((sphere_links[i], sphere_links[j]))) not in excluded
     return mask
