@@ -14,8 +14,8 @@ from ros_fixtures import driver, wait_for
 
 
 def test_silence_stops_the_state_stream(probe, launch):
-    launch([driver("mock_gen3_driver", fault_silence_after_s=1.5)])
-    arrivals = probe.collect(JointState, "/joint_states")
+    arrivals = probe.collect(JointState, "/joint_states")  # subscribe first: discovery can take a while
+    launch([driver("mock_gen3_driver", fault_silence_after_s=4.0)])
     wait_for(lambda: arrivals, 30, "first joint states")
     wait_for(lambda: time.monotonic() - arrivals[-1][0] > 1.0, 10, "the stream to go silent")
     count = len(arrivals)
