@@ -74,6 +74,7 @@ class CloudFusion(Node):
         self.capturing = self.mode == "sliding_window"
         self.intrinsics = None
         self.received = {"depth": 0, "camera_info": 0, "pose": 0}
+        self.last_result: tuple[bool, str] | None = None
         self.cloud_pub = self.create_publisher(PointCloud2, cloud_topic, LATCHED)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(Image, depth_topic, self.on_depth, 10)
@@ -159,13 +160,17 @@ class CloudFusion(Node):
     def on_start(self, _req, res):
         self.collector.clear()
         self.capturing = True
+        self.last_result = None
         res.success, res.message = True, "capturing"
         return res
 
     def on_finish(self, _req, res):
+        if self.mode == "triggered" and not self.capturing and self.last_result is not None:
+            res.success, res.message = self.last_result  # a repeated finish (e.g. a lost reply) repeats its answer
+            return res
         self._process_pending(final=True)
         self.capturing = self.mode == "sliding_window"
-        res.success, res.message = self._fuse_and_publish()
+        res.success, res.message = self.last_result = self._fuse_and_publish()
         if self.mode == "triggered":
             self.collector.clear()
         return res

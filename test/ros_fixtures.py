@@ -62,13 +62,21 @@ class Probe:
         with self._lock:
             self.received.get(topic, []).clear()
 
-    def call(self, srv_type: type, name: str, request: Any, timeout: float = 10.0) -> Any:
+    def call(self, srv_type: type, name: str, request: Any, timeout: float = 10.0, attempts: int = 3) -> Any:
+        """Call a service; a request sent before the server has matched this client's reply reader
+        gets no answer (Fast DDS drops the reply), so an unanswered call is sent again."""
         client = self.node.create_client(srv_type, name)
         try:
             assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
-            future = client.call_async(request)
-            wait_for(future.done, timeout, f"a reply from {name}")
-            return future.result()
+            for attempt in range(attempts):
+                future = client.call_async(request)
+                deadline = time.monotonic() + timeout / attempts
+                while not future.done() and time.monotonic() < deadline:
+                    time.sleep(0.01)
+                if future.done():
+                    return future.result()
+                client.remove_pending_request(future)
+            raise AssertionError(f"timed out after {timeout} s waiting for a reply from {name} ({attempts} attempts)")
         finally:
             self.node.destroy_client(client)
 
