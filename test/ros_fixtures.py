@@ -68,7 +68,7 @@ class Probe:
         client = self.node.create_client(srv_type, name)
         try:
             assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
-            for attempt in range(attempts):
+            for _ in range(attempts):
                 future = client.call_async(request)
                 deadline = time.monotonic() + timeout / attempts
                 while not future.done() and time.monotonic() < deadline:
