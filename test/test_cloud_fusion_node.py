@@ -13,7 +13,7 @@ from scipy.spatial import cKDTree
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from std_srvs.srv import Trigger
 
-from afforddex_core.perception.bags import read_frames
+from afforddex_core.perception.bags import read_frames, read_messages
 from afforddex_core.perception.camera import Intrinsics, look_at
 from afforddex_core.perception.demo_bag import make_demo_bag
 from afforddex_core.perception.demo_scene import mug_scene
@@ -46,11 +46,26 @@ def replay_node(bag, rate=1.5, pose_topic="/camera/depth/pose"):
 def capture_through_replay(probe, launch, bag, pose_source: str, name: str) -> np.ndarray:
     launch([fusion_node(pose_source=pose_source)], name=f"fusion_{name}")
     probe.collect(PointCloud2, CLOUD, LATCHED)
+    probe.collect(DiagnosticArray, "/diagnostics")
     assert probe.call(Trigger, "/cloud_fusion/start_capture", Trigger.Request(), timeout=30).success
     pose_topic = "/joint_states" if pose_source == "joint_states" else "/camera/depth/pose"
     replay = launch([replay_node(bag, pose_topic=pose_topic)], name=f"replay_{name}")
     wait_for(lambda: "replay finished" in replay.output(), 60, "the replay to finish")
-    time.sleep(0.5)  # the last frame's processing
+    counts = {t: 0 for t in ("/camera/depth/image_raw", "/camera/depth/camera_info", pose_topic)}
+    for topic, *_ in read_messages(bag, list(counts)):
+        counts[topic] += 1
+    expected = {"depth": counts["/camera/depth/image_raw"], "camera_info": counts["/camera/depth/camera_info"],
+                "pose": counts[pose_topic]}
+
+    def received() -> dict[str, int]:
+        msgs = probe.messages("/diagnostics")
+        values = {kv.key: kv.value for kv in msgs[-1].status[0].values} if msgs else {}
+        return {k: int(values.get(f"received_{k}", 0)) for k in expected}
+
+    try:  # delivery can trail the publisher: finish once cloud_fusion has everything
+        wait_for(lambda: received() == expected, 15, f"cloud_fusion to receive {expected}")
+    except AssertionError:
+        print(f"cloud_fusion received {received()} of {expected}")
     res = probe.call(Trigger, "/cloud_fusion/finish_capture", Trigger.Request(), timeout=30)
     assert res.success, res.message
     assert res.message.startswith("fused 6 frames"), res.message
