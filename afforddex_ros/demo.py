@@ -24,7 +24,6 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from afforddex_core.control.trajectory import JointTrajectory as CoreTrajectory
 from afforddex_core.control.trajectory import TrajectoryPoint, plan_trajectory
 from afforddex_core.launch import Launcher, load_launch_file
-from afforddex_core.launch.dds_profile import with_dds_profile
 from afforddex_core.resources import share_path
 from afforddex_core.robots.gen3 import GEN3_6DOF
 from afforddex_core.robots.leap_hand import LEAP_HAND, model_to_driver
@@ -130,7 +129,7 @@ def _drive(client: DemoClient, console: Console, timeout: float) -> bool:
 
 def run_demo(timeout: float = 30.0, isolate: bool = True) -> int:
     console = Console()
-    env = with_dds_profile(isolated_ros_env() if isolate else dict(os.environ))
+    env = isolated_ros_env() if isolate else dict(os.environ)
     os.environ.update(env)
     launch = Launcher(load_launch_file(share_path("launch/mock_hardware.yaml")), env=env)
     console.print(f"[bold]AffordDex demo[/]: mock Gen3 + LEAP drivers (ROS_DOMAIN_ID={env.get('ROS_DOMAIN_ID', '0')})")

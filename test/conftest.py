@@ -11,15 +11,12 @@ import tempfile
 
 from domain_coordinator import domain_id
 
-from afforddex_core.launch.dds_profile import with_dds_profile
-
 _DOMAIN = domain_id()
 os.environ["ROS_DOMAIN_ID"] = str(_DOMAIN.__enter__())  # held (a locked port) for the whole run
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_STATIC_PEERS", None)
 os.environ["ROS_LOG_DIR"] = tempfile.mkdtemp(prefix="afforddex_test_roslog_")
 os.environ.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
-os.environ.update(with_dds_profile(os.environ))  # shared memory for large messages, UDP on loopback only
 
 pytest_plugins = ["ros_fixtures"]
 

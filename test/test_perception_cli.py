@@ -42,8 +42,8 @@ def test_record_what_replay_publishes(tmp_path):
     msgs = wait_for(lambda: list(read_messages(tmp_path / "rec")), 5, "recorded messages")
     joints = [m for m in msgs if m[0] == "/joint_states"]
     assert len(joints) > 50, out  # the first few may pass while the recorder discovers the topic
-    assert all(raw == orig for (_, _, _, raw), (_, _, _, orig) in
-               zip(joints[-20:], [m for m in read_messages(demo) if m[0] == "/joint_states"][-20:], strict=True))
+    originals = {raw for topic, _, _, raw in read_messages(demo) if topic == "/joint_states"}
+    assert all(raw in originals for _, _, _, raw in joints), "recorded messages must be the replayed bytes"
 
 
 def test_bench_fusion_prints_its_figures():

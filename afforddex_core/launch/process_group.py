@@ -23,7 +23,6 @@ from typing import TextIO
 
 import yaml
 
-from afforddex_core.launch.dds_profile import with_dds_profile
 from afforddex_core.launch.description import LaunchDescription, NodeSpec
 
 _PR_SET_PDEATHSIG = 1
@@ -61,7 +60,7 @@ class Launcher:
         self.description = description
         self.output = output or sys.stdout
         self.grace_s = grace_s
-        self.env = with_dds_profile(os.environ if env is None else env)
+        self.env = dict(os.environ if env is None else env)
         self._children = [_Child(spec) for spec in description.nodes]
         self._lock = threading.Lock()
         self._print_lock = threading.Lock()
