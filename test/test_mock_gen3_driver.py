@@ -77,9 +77,14 @@ def test_three_point_trajectory_reaches_final_point_on_time(arm):
     stamp_reached = reached[0] - start
     assert abs(stamp_reached - 1.5) <= 0.05, f"reached at {stamp_reached:.3f} s, expected 1.5 s +- 50 ms"
     # the middle waypoints are passed through on time as well
+    # (interpolated between the states around the waypoint time, so a late 100 Hz tick under load does not count)
+    stamps = np.array([time_to_s(m.header.stamp) - start for _, m in states])
+    order = np.argsort(stamps)
+    stamps, qs = stamps[order], np.stack([positions(states[i][1]) for i in order])
     for t_wp, q_wp in pts[:2]:
-        near = min(states, key=lambda am: abs(time_to_s(am[1].header.stamp) - start - t_wp))[1]
-        assert np.max(np.abs(positions(near) - q_wp)) < 0.01
+        assert np.min(np.abs(stamps - t_wp)) < 0.05, f"no state within 50 ms of the waypoint at {t_wp} s"
+        q_at = np.array([np.interp(t_wp, stamps, qs[:, j]) for j in range(qs.shape[1])])
+        assert np.max(np.abs(q_at - q_wp)) < 0.01, f"waypoint at {t_wp} s missed by {np.abs(q_at - q_wp).max():.4f} rad"
     settled(probe, final)
 
 
