@@ -42,15 +42,15 @@ class _SentenceCache:
     def lookup(self, sentences: list[str]) -> tuple[list[torch.Tensor | None], list[str]]:
         with self._lock:
             found = [self._items.get(s) for s in sentences]
-            for s, f in zip(sentences, found):
+            for s, f in zip(sentences, found, strict=False):
                 if f is not None:
                     self._items.move_to_end(s)
-        missing = list(dict.fromkeys(s for s, f in zip(sentences, found) if f is None))
+        missing = list(dict.fromkeys(s for s, f in zip(sentences, found, strict=False) if f is None))
         return found, missing
 
     def store(self, sentences: list[str], features: torch.Tensor) -> None:
         with self._lock:
-            for s, f in zip(sentences, features):
+            for s, f in zip(sentences, features, strict=False):
                 self._items[s] = f
                 if len(self._items) > self._size:
                     self._items.popitem(last=False)
@@ -77,8 +77,8 @@ class MiniLMEncoder:
                 feats = self.model.encode(missing, convert_to_tensor=True, normalize_embeddings=True,
                                           show_progress_bar=False).cpu()
             self._cache.store(missing, feats)
-            fresh = dict(zip(missing, feats))
-            found = [f if f is not None else fresh[s] for s, f in zip(sentences, found)]
+            fresh = dict(zip(missing, feats, strict=False))
+            found = [f if f is not None else fresh[s] for s, f in zip(sentences, found, strict=False)]
         return torch.stack(found) if found else torch.zeros(0, self.dim)
 
     def encode_tokens(self, sentences: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
@@ -126,8 +126,8 @@ class HuggingFaceEncoder:
                 feats = (out.last_hidden_state * m).sum(1) / m.sum(1).clamp(min=1.0)
             feats = torch.nn.functional.normalize(feats.float(), dim=-1).cpu()
             self._cache.store(missing, feats)
-            fresh = dict(zip(missing, feats))
-            found = [f if f is not None else fresh[s] for s, f in zip(sentences, found)]
+            fresh = dict(zip(missing, feats, strict=False))
+            found = [f if f is not None else fresh[s] for s, f in zip(sentences, found, strict=False)]
         return torch.stack(found) if found else torch.zeros(0, self.dim)
 
     def encode_tokens(self, sentences: list[str]) -> tuple[torch.Tensor, torch.Tensor]:

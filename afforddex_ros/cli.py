@@ -9,8 +9,10 @@ from pathlib import Path
 import typer
 
 from afforddex_core import __version__
+from afforddex_ros.cli_eval import eval_app
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="AffordDex: language-guided dexterous grasping.")
+app.add_typer(eval_app, name="eval")
 
 
 @app.command()
@@ -172,6 +174,44 @@ def bench_fusion(repeats: int = typer.Option(20, min=1, help="timed repeats")) -
     r = run(repeats)
     typer.echo(f"fused {r['frames']} frames (640x480) into {r['points']} points over {repeats} runs: "
                f"min {r['min_ms']:.1f} ms, median {r['median_ms']:.1f} ms, max {r['max_ms']:.1f} ms")
+
+
+@app.command()
+def parse(
+    command: str = typer.Argument(..., help='e.g. "pick up the mug by its handle"'),
+    image: Path = typer.Option(None, help="RGB image of the scene (PNG/JPEG), used by the mllm backend"),
+    backend: str = typer.Option("rule", help="rule | mllm"),
+    base_url: str = typer.Option("https://api.openai.com/v1", help="OpenAI-compatible server (mllm)"),
+    model: str = typer.Option("gpt-4o", help="model on that server (mllm)"),
+    api_key_env: str = typer.Option("OPENAI_API_KEY", help="environment variable holding the API key"),
+) -> None:
+    """Parse one command into an Instruction and print it as JSON."""
+    import json
+
+    import numpy as np
+
+    from afforddex_core.intention.offline import OfflineParser
+    from afforddex_core.intention.validation import CommandError
+
+    try:
+        rgb = None
+        if image is not None:
+            from PIL import Image
+
+            rgb = np.asarray(Image.open(image).convert("RGB"))
+        if backend == "mllm":
+            from afforddex_core.intention.mllm import MllmConfig, MllmParser
+
+            result = MllmParser(MllmConfig(base_url=base_url, model=model, api_key_env=api_key_env)).parse(
+                command, image=rgb)
+        elif backend == "rule":
+            result = OfflineParser().parse(command)
+        else:
+            raise ValueError("--backend must be rule or mllm")
+    except (CommandError, OSError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    typer.echo(json.dumps(result.to_dict(), indent=2))
 
 
 @app.command()

@@ -14,6 +14,7 @@ from launch import LaunchDescription
 def generate_launch_description() -> LaunchDescription:
     share = get_package_share_directory("afforddex")
     mock_params = os.path.join(share, "params", "mock_hardware.yaml")
+    intention_params = os.path.join(share, "params", "intention.yaml")
     use_mock = LaunchConfiguration("use_mock_hardware")
     return LaunchDescription([
         DeclareLaunchArgument(
@@ -23,4 +24,9 @@ def generate_launch_description() -> LaunchDescription:
              parameters=[mock_params], output="screen", condition=IfCondition(use_mock)),
         Node(package="afforddex", executable="mock_leap_driver", name="mock_leap_driver",
              parameters=[mock_params], output="screen", condition=IfCondition(use_mock)),
+        DeclareLaunchArgument(
+            "intention_backend", default_value="rule",
+            description="rule (offline parser) or mllm (OpenAI-compatible server; see params/intention.yaml)"),
+        Node(package="afforddex", executable="intention", name="intention", output="screen",
+             parameters=[intention_params, {"backend": LaunchConfiguration("intention_backend")}]),
     ])

@@ -24,12 +24,13 @@ def test_launch_description_declares_use_mock_hardware_and_both_drivers():
     spec.loader.exec_module(module)
     desc = module.generate_launch_description()
     args = [e for e in desc.entities if isinstance(e, DeclareLaunchArgument)]
-    assert [a.name for a in args] == ["use_mock_hardware"]
+    assert [a.name for a in args] == ["use_mock_hardware", "intention_backend"]
     nodes = [e for e in desc.entities if isinstance(e, Node)]
-    assert {n.node_executable for n in nodes} == {"mock_gen3_driver", "mock_leap_driver"}
+    assert {n.node_executable for n in nodes} == {"mock_gen3_driver", "mock_leap_driver", "intention"}
     context = LaunchContext()
     context.launch_configurations["use_mock_hardware"] = "false"
-    assert not any(n.condition.evaluate(context) for n in nodes)
+    drivers = [n for n in nodes if n.node_executable.startswith("mock_")]
+    assert not any(n.condition.evaluate(context) for n in drivers)
 
 
 def test_launch_file_is_valid_python():

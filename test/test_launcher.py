@@ -106,6 +106,9 @@ def test_the_shipped_launch_file_parses():
     desc = load_launch_file(PARAMS.parents[1] / "launch" / "mock_hardware.yaml")
     assert [n.name for n in desc.nodes] == ["mock_gen3_driver", "mock_leap_driver"]
     assert all(n.parameter_files == (PARAMS.resolve(),) for n in desc.nodes)
+    suite = load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml")
+    assert [n.name for n in suite.nodes] == ["mock_gen3_driver", "mock_leap_driver", "intention"]
+    assert suite.nodes[2].parameter_files == ((PARAMS.parent / "intention.yaml").resolve(),)
 
 
 def test_cli_reports_a_bad_launch_file(tmp_path: Path):

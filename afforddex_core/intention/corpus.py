@@ -40,7 +40,7 @@ def load_corpus(path: str | Path | None = None) -> list[LabelledCommand]:
         if len(fields) not in (5, 6):
             raise ValueError(f"commands.tsv line {n}: expected 5 or 6 '|'-separated fields, got {len(fields)}")
         gold, image_only = {}, set()
-        for slot, value in zip(SLOTS, fields[1:5]):
+        for slot, value in zip(SLOTS, fields[1:5], strict=False):
             if value.startswith(IMAGE_PREFIX):
                 image_only.add(slot)
                 value = value[len(IMAGE_PREFIX):]

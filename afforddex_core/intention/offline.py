@@ -13,10 +13,9 @@ from afforddex_core.intention.directions import view_to_world
 from afforddex_core.intention.fuzzy import correct
 from afforddex_core.intention.instruction import UNKNOWN, Instruction
 from afforddex_core.intention.lexicon import INTENTION_PRIORITY, Lexicon, Phrase, lexicon
-from afforddex_core.intention.phrases import (NounPhrase, assign_roles, bare_noun_spans, find_phrases,
-                                              in_place_context)
+from afforddex_core.intention.phrases import NounPhrase, assign_roles, bare_noun_spans, find_phrases, in_place_context
 from afforddex_core.intention.sentence import compose_sentence
-from afforddex_core.intention.tokens import PUNCTUATION, match_phrase, matched_words, tokenize
+from afforddex_core.intention.tokens import PUNCTUATION, lemmas, match_phrase, matched_words, tokenize
 from afforddex_core.intention.validation import CommandError, check_command
 
 SAID, TYPO, OPEN, TABLE = 0.95, 0.85, 0.7, 0.7
@@ -60,7 +59,9 @@ class OfflineParser:
     # ---- public -------------------------------------------------------------------------------
     def parse(self, command: str, world_from_camera: np.ndarray | None = None) -> Instruction:
         text = check_command(command)
-        tokens = self._correct_typos(tokenize(text))
+        raw = tokenize(text)
+        self._check_english(raw)
+        tokens = self._correct_typos(raw)
         phrases = find_phrases(tokens, self.lex)
         assign_roles(phrases, tokens, self.lex)
         in_phrase = {i for p in phrases for i in range(p.start, p.end)}
@@ -77,7 +78,6 @@ class OfflineParser:
         direction = self._direction(tokens)
         if not intention.known and self.use_embeddings and len([t for t in tokens if t not in PUNCTUATION]) >= 2:
             intention = self._intention_by_similarity(text)
-        self._check_english(tokens, intention)
         if not part.known and category.known and intention.known and category.value in semantic_table():
             implied = semantic_table()[category.value].implied_part(intention.value)
             if implied:
@@ -204,7 +204,7 @@ class OfflineParser:
         query = self._text_encoder().encode([text.lower()]).numpy()[0]
         sims = protos @ query
         best: dict[str, float] = {}
-        for name, s in zip(names, sims):
+        for name, s in zip(names, sims, strict=False):
             best[name] = max(best.get(name, -1.0), float(s))
         ranked = sorted(best.items(), key=lambda kv: -kv[1])
         (top, s1), (_, s2) = ranked[0], ranked[1]
@@ -245,11 +245,11 @@ class OfflineParser:
     def _single_word_categories(self) -> dict[str, str]:
         return {p[0]: name for p, name in self.lex.categories.items() if len(p) == 1}
 
-    def _check_english(self, tokens: list[str], intention: Slot) -> None:
+    def _check_english(self, tokens: list[str]) -> None:
         words = [t for t in tokens if t not in PUNCTUATION]
-        if len(words) < 3 or intention.known:
+        if len(words) < 3:
             return
-        known = sum(1 for w in words if w in self.lex.known_words)
+        known = sum(1 for w in words if any(form in self.lex.known_words for form in lemmas(w)))
         if known / len(words) < _MIN_ENGLISH_FRACTION:
             raise CommandError("not_english", "the command does not look like English; only English commands "
                                               "are understood")

@@ -142,7 +142,7 @@ def _after_patient_verb(tokens: list[str], p: NounPhrase, lex: Lexicon) -> bool:
             continue
         for verb in lex.patient_verbs:
             start = verb_end - len(verb)
-            if start >= 0 and all(w in lemmas(t) for w, t in zip(verb, tokens[start:verb_end])):
+            if start >= 0 and all(w in lemmas(t) for w, t in zip(verb, tokens[start:verb_end], strict=False)):
                 return True
     return False
 

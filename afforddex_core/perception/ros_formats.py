@@ -68,3 +68,18 @@ def matrix_to_pose(m: np.ndarray) -> tuple[tuple[float, float, float], tuple[flo
     """(position, orientation xyzw) of a 4x4."""
     w, x, y, z = matrix_to_quat(m[:3, :3])
     return tuple(float(v) for v in m[:3, 3]), (float(x), float(y), float(z), float(w))
+
+
+RGB_ENCODINGS = {"rgb8": (3, False), "bgr8": (3, True), "rgba8": (4, False), "bgra8": (4, True)}
+
+
+def decode_rgb(encoding: str, height: int, width: int, step: int, data: bytes | bytearray | memoryview) -> np.ndarray:
+    """An (H, W, 3) uint8 RGB array from an Image's fields (rgb8, bgr8, rgba8, bgra8)."""
+    if encoding not in RGB_ENCODINGS:
+        raise FrameError("bad_encoding", f"unsupported colour encoding '{encoding}' (expected {sorted(RGB_ENCODINGS)})")
+    channels, reversed_order = RGB_ENCODINGS[encoding]
+    if height <= 0 or width <= 0 or step < width * channels or len(data) < step * height:
+        raise FrameError("bad_size", f"colour image {width}x{height}, step {step}, has {len(data)} bytes")
+    rows = np.frombuffer(bytes(data[: step * height]), dtype=np.uint8).reshape(height, step)
+    pixels = rows[:, : width * channels].reshape(height, width, channels)[..., :3]
+    return np.ascontiguousarray(pixels[..., ::-1] if reversed_order else pixels)

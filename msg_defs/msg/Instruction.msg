@@ -7,9 +7,12 @@ string category
 string intention
 # Contact part, e.g. "handle", "body", "blade"; "unknown" when not inferred.
 string part
-# One of: front, back, left, right, up, down; empty when unknown.
+# World-frame approach side, one of: front (-x), back (+x), left (+y), right (-y), up, down;
+# empty when unknown.
 string direction
-# Approach direction as a unit vector in the world frame; zero when unknown.
+# The viewer-relative word the command or image gave (left = the camera's left); empty when unknown.
+string direction_view
+# Unit vector in the world frame from the object towards the side the hand comes from; zero when unknown.
 geometry_msgs/Vector3 direction_world
 # Compact sentence, e.g. "use the mug from the left by contacting the handle".
 string sentence
@@ -17,3 +20,5 @@ string sentence
 float32 confidence
 # Who produced it: "rule" (offline parser) or "mllm".
 string source
+# Why a backend fell back, and which slots were inferred rather than said; empty when neither.
+string note
