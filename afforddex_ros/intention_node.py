@@ -8,6 +8,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from afforddex_core.intention.instruction import Instruction
+from afforddex_core.intention.mllm import MllmConfig, MllmParser
 from afforddex_core.intention.offline import OfflineParser
 from afforddex_core.intention.validation import CommandError
 from afforddex_core.perception.ros_formats import FrameError
@@ -27,18 +28,15 @@ class IntentionNode(Node):
         topic = declare(self, "instruction_topic", "/afforddex/instruction", "Latest Instruction (latched)")
         service = declare(self, "service_name", "/afforddex/parse_intention", "ParseIntention service name")
         preload = declare(self, "preload_text_encoder", True, "Load MiniLM at start so the first call is fast")
+        config = MllmConfig(
+            base_url=declare(self, "mllm.base_url", MllmConfig.base_url, "OpenAI-compatible API base URL"),
+            model=declare(self, "mllm.model", MllmConfig.model, "Model name on that server"),
+            timeout_s=declare(self, "mllm.timeout_s", MllmConfig.timeout_s, "Request timeout (s)", low=0.1, high=600.0),
+            api_key_env=declare(self, "mllm.api_key_env", MllmConfig.api_key_env,
+                                "Environment variable holding the API key (the key itself is never a parameter)"),
+        )
         offline = OfflineParser()
         if backend == "mllm":
-            from afforddex_core.intention.mllm import MllmConfig, MllmParser
-
-            config = MllmConfig(
-                base_url=declare(self, "mllm.base_url", MllmConfig.base_url, "OpenAI-compatible API base URL"),
-                model=declare(self, "mllm.model", MllmConfig.model, "Model name on that server"),
-                timeout_s=declare(self, "mllm.timeout_s", MllmConfig.timeout_s, "Request timeout (s)",
-                                  low=0.1, high=600.0),
-                api_key_env=declare(self, "mllm.api_key_env", MllmConfig.api_key_env,
-                                    "Environment variable holding the API key (the key itself is never a parameter)"),
-            )
             self.parser = MllmParser(config, fallback=offline)
             where = f"{config.model} at {config.base_url}"
         elif backend == "rule":

@@ -6,7 +6,7 @@ import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, ListParameters, SetParameters
 
-from ros_fixtures import driver
+from ros_fixtures import PARAMS, driver
 
 RANGED = {
     "mock_gen3_driver": {"rate_hz", "fault_silence_after_s", "fault_freeze_after_s", "fault_crash_after_s",
@@ -14,12 +14,16 @@ RANGED = {
     "mock_leap_driver": {"rate_hz", "time_constant_s", "current_limit_ma", "current_per_rad_ma",
                          "fault_silence_after_s", "fault_freeze_after_s", "fault_crash_after_s", "fault_noise_std",
                          "fault_seed"},
+    "intention": {"mllm.timeout_s"},
 }
 
 
 @pytest.mark.parametrize("node", sorted(RANGED))
 def test_parameters_have_descriptors(probe, launch, node):
-    launch([driver(node)], name=node)
+    entry = driver(node)
+    if node == "intention":  # the shipped parameter file of that node
+        entry["parameters"] = [str(PARAMS.parent / "intention.yaml")]
+    launch([entry], name=node)
     names = probe.call(ListParameters, f"/{node}/list_parameters", ListParameters.Request(), timeout=30).result.names
     own = [n for n in names if n != "use_sim_time" and not n.startswith("qos_overrides")]
     assert RANGED[node] <= set(own)
