@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -36,9 +37,12 @@ class Pose:
         q = np.asarray(quat, dtype=float)
         return Pose(tuple(float(v) for v in xyz), tuple(q / np.linalg.norm(q)))
 
-    @property
+    @cached_property
     def matrix(self) -> np.ndarray:
-        return transform(quat_to_matrix(self.quat), self.xyz)
+        """The 4x4 transform (computed once; read-only)."""
+        m = transform(quat_to_matrix(self.quat), self.xyz)
+        m.setflags(write=False)
+        return m
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,1 @@
+"""Arm side of execution: inverse kinematics, grasp motion plans, collision checks."""

@@ -1,0 +1,206 @@
+"""A grasp motion plan: current state -> pre-grasp -> grasp -> squeeze -> lift, timed and checked.
+
+Segments (the ExecuteGrasp phases): approach (arm to the pre-grasp pose, hand to its
+pre-shape), pregrasp (a short hold), grasp (arm and hand together to the grasp), squeeze
+(fingers a little further, as DexGraspNet does), lift (the palm straight up). Approach is
+along the palm's -z (its palmar normal); the pre-grasp pose backs the palm off along +z.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.arm.collision import CollisionWorld
+from afforddex_core.arm.ik import GraspIk
+from afforddex_core.arm.timing import TimedPath, time_parameterize
+from afforddex_core.geometry.rotations import transform
+
+PHASES: tuple[str, ...] = ("approach", "pregrasp", "grasp", "squeeze", "lift")
+_CONTACT_PHASES = frozenset({"grasp", "squeeze", "lift"})
+
+
+class PlanError(ValueError):
+    """The grasp cannot be executed; the message names the segment and, for collisions, the link."""
+
+    def __init__(self, message: str, segment: str = "", link: str = "") -> None:
+        super().__init__(message)
+        self.segment, self.link = segment, link
+
+
+@dataclass(frozen=True)
+class GraspGoal:
+    world_from_palm: np.ndarray  # (4, 4) the hand root at the grasp
+    hand_q: np.ndarray  # (16,) grasp joints, model convention
+    pregrasp_q: np.ndarray | None = None  # (16,) pre-shape; default: halfway from open to the grasp
+
+
+@dataclass(frozen=True)
+class PlanOptions:
+    approach_distance: float = 0.10  # m, pre-grasp back-off along the palm's +z
+    lift_height: float = 0.10  # m
+    squeeze: float = 0.15  # rad added to the flexion joints (not abduction) for the squeeze
+    velocity_scale: float = 0.5  # of each joint's velocity limit
+    arm_max_acceleration: float = 2.0  # rad/s^2
+    hand_max_acceleration: float = 20.0  # rad/s^2
+    cartesian_steps: int = 5  # IK waypoints along the straight approach and lift
+    pregrasp_hold_s: float = 0.3
+    squeeze_min_s: float = 0.5
+    check_step: float = 0.02  # rad: collision checks at least this fine along the path
+    dt: float = 0.02  # s between trajectory samples
+
+
+@dataclass(frozen=True)
+class Segment:
+    phase: str
+    path: TimedPath  # 22 columns: six arm joints, then the 16 hand joints
+    start_time: float
+
+    @property
+    def end_time(self) -> float:
+        return self.start_time + self.path.duration
+
+
+@dataclass
+class GraspMotion:
+    segments: list[Segment] = field(default_factory=list)
+    arm_joints: int = 6
+
+    @property
+    def duration(self) -> float:
+        return self.segments[-1].end_time if self.segments else 0.0
+
+    def samples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(times, positions, velocities) of the whole motion, times strictly increasing."""
+        times, qs, vs = [], [], []
+        for k, seg in enumerate(self.segments):
+            first = 0 if k == 0 else 1
+            times.append(seg.path.times[first:] + seg.start_time)
+            qs.append(seg.path.positions[first:])
+            vs.append(seg.path.velocities[first:])
+        return np.concatenate(times), np.concatenate(qs), np.concatenate(vs)
+
+    def phase_at(self, t: float) -> str:
+        for seg in self.segments:
+            if t < seg.end_time:
+                return seg.phase
+        return "done"
+
+
+class GraspPlanner:
+    def __init__(self, arm: ArmModel | None = None, ik: GraspIk | None = None,
+                 options: PlanOptions = PlanOptions()) -> None:
+        self.arm = arm or ArmModel()
+        self.ik = ik or GraspIk(self.arm)
+        self.options = options
+        hand = self.arm.hand
+        self._flexion = np.array([not n.endswith("_abd") and n != "th_cmc" for n in hand.names])
+
+    def plan(self, goal: GraspGoal, arm_q: np.ndarray, hand_q: np.ndarray,
+             world: CollisionWorld | None = None, lift: bool = True) -> GraspMotion:
+        o = self.options
+        arm_q, hand_q = np.asarray(arm_q, dtype=float), np.asarray(hand_q, dtype=float)
+        grasp_hand = self._hand_within_limits(goal.hand_q, "grasp")
+        pre_hand = self._hand_within_limits(goal.pregrasp_q if goal.pregrasp_q is not None else 0.5 * grasp_hand,
+                                            "pre-grasp")
+        squeeze_hand = np.clip(grasp_hand + o.squeeze * self._flexion, self.arm.hand.lower, self.arm.hand.upper)
+        palm = np.asarray(goal.world_from_palm, dtype=float)
+        pre_palm = palm @ transform(np.eye(3), (0.0, 0.0, o.approach_distance))
+        q_pre = self._solve(pre_palm, arm_q, "approach", "the pre-grasp pose")
+        approach = self._cartesian(pre_palm, palm, q_pre, "grasp")
+        segments_q = {
+            "approach": [np.r_[arm_q, hand_q], np.r_[q_pre, pre_hand]],
+            "pregrasp": [np.r_[q_pre, pre_hand], np.r_[q_pre, pre_hand]],
+            "grasp": [np.r_[q, pre_hand + (grasp_hand - pre_hand) * f] for q, f in approach],
+        }
+        q_grasp = approach[-1][0]
+        segments_q["squeeze"] = [np.r_[q_grasp, grasp_hand], np.r_[q_grasp, squeeze_hand]]
+        if lift and o.lift_height > 0:
+            up = transform(np.eye(3), (0.0, 0.0, o.lift_height)) @ palm
+            segments_q["lift"] = [np.r_[q, squeeze_hand] for q, _ in self._cartesian(palm, up, q_grasp, "lift")]
+        motion = GraspMotion()
+        t = 0.0
+        for phase, waypoints in segments_q.items():
+            path = self._time(np.stack(waypoints), phase)
+            motion.segments.append(Segment(phase, path, t))
+            t += path.duration
+        if world is not None:
+            self._check(motion, world)
+        return motion
+
+    # ---- pieces -------------------------------------------------------------------------------
+    def _hand_within_limits(self, q: np.ndarray, what: str) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        hand = self.arm.hand
+        if q.shape != (len(hand),) or not np.all(np.isfinite(q)):
+            raise PlanError(f"{what} hand joints must be {len(hand)} finite values, got shape {q.shape}")
+        if np.any(q < hand.lower - 1e-6) or np.any(q > hand.upper + 1e-6):
+            bad = [hand.names[i] for i in np.flatnonzero((q < hand.lower - 1e-6) | (q > hand.upper + 1e-6))]
+            raise PlanError(f"{what} hand joints outside their limits: {bad}")
+        return np.clip(q, hand.lower, hand.upper)
+
+    def _solve(self, world_from_palm: np.ndarray, near: np.ndarray, segment: str, what: str) -> np.ndarray:
+        result = self.ik.solve(world_from_palm, near)
+        if not result.solved:
+            raise PlanError(f"unreachable: {what} ({segment} segment): {result.reason}", segment)
+        return result.q
+
+    def _cartesian(self, start: np.ndarray, end: np.ndarray, q_start: np.ndarray, segment: str
+                   ) -> list[tuple[np.ndarray, float]]:
+        """IK along the straight line start -> end (same orientation), each step seeded by the last."""
+        out = [(q_start, 0.0)]
+        steps = max(1, self.options.cartesian_steps)
+        for k in range(1, steps + 1):
+            f = k / steps
+            pose = end.copy()
+            pose[:3, 3] = start[:3, 3] + f * (end[:3, 3] - start[:3, 3])
+            q = self._solve(pose, out[-1][0], segment, f"the {segment} path at {100 * f:.0f}%")
+            if np.max(np.abs(q - out[-1][0])) > 0.5:
+                raise PlanError(f"the {segment} path flips the arm configuration at {100 * f:.0f}% "
+                                f"(joint jump {np.max(np.abs(q - out[-1][0])):.2f} rad)", segment)
+            out.append((q, f))
+        return out
+
+    def _time(self, waypoints: np.ndarray, phase: str) -> TimedPath:
+        o, arm, hand = self.options, self.arm.arm, self.arm.hand
+        vmax = o.velocity_scale * np.r_[arm.max_velocity, hand.max_velocity]
+        amax = np.r_[np.full(len(arm), o.arm_max_acceleration), np.full(len(hand), o.hand_max_acceleration)]
+        lower, upper = np.r_[arm.lower, hand.lower], np.r_[arm.upper, hand.upper]
+        bad = (waypoints < lower - 1e-6) | (waypoints > upper + 1e-6)
+        if np.any(bad):
+            names = arm.names + hand.names
+            raise PlanError(f"{phase} segment: joints outside their limits: "
+                            f"{sorted({names[j] for j in np.flatnonzero(bad.any(axis=0))})}", phase)
+        minimum = {"pregrasp": o.pregrasp_hold_s, "squeeze": o.squeeze_min_s}.get(phase, 0.1)
+        return time_parameterize(np.clip(waypoints, lower, upper), vmax, amax, lower, upper, dt=o.dt,
+                                 min_duration=minimum)
+
+    def _check(self, motion: GraspMotion, world: CollisionWorld) -> None:
+        hand_links = {link.name for link in self.arm.description.links} - {
+            link.name for link in self.arm.description.links if link.name in _arm_link_names()}
+        n_arm = len(self.arm.arm)
+        for seg in motion.segments:
+            q = seg.path.positions
+            # sample finer than the trajectory where joints move fast
+            steps = np.max(np.abs(np.diff(q, axis=0)), axis=1) if len(q) > 1 else np.zeros(0)
+            for i in range(len(q)):
+                subs = [0.0] if i == 0 else np.linspace(0.0, 1.0, int(math.ceil(steps[i - 1] / self.options.check_step)) + 1)[1:]
+                for f in subs:
+                    qi = q[i] if i == 0 else q[i - 1] + f * (q[i] - q[i - 1])
+                    poses = self.arm.link_poses(qi[:n_arm], qi[n_arm:])
+                    exempt = hand_links if seg.phase in _CONTACT_PHASES else frozenset()
+                    hit = world.check(poses, exempt)
+                    if hit is not None:
+                        progress = (seg.path.times[max(i - 1, 0)] + f * (seg.path.times[i] - seg.path.times[max(i - 1, 0)])
+                                    ) / max(seg.path.duration, 1e-9)
+                        raise PlanError(f"collision in the {seg.phase} segment at {100 * progress:.0f}%: link "
+                                        f"'{hit.link}' hits the {hit.other}", seg.phase, hit.link)
+
+
+def _arm_link_names() -> set[str]:
+    from afforddex_core.robots.gen3 import GEN3
+
+    return {link.name for link in GEN3.links}
