@@ -110,9 +110,11 @@ class GraspPlanner:
         palm = np.asarray(goal.world_from_palm, dtype=float)
         pre_palm = palm @ transform(np.eye(3), (0.0, 0.0, o.approach_distance))
         q_pre = self._solve(pre_palm, arm_q, "approach", "the pre-grasp pose")
+        to_pre = self._approach(np.r_[arm_q, hand_q], pre_palm, q_pre, pre_hand, world)
+        q_pre = to_pre[-1][: len(self.arm.arm)]
         approach = self._cartesian(pre_palm, palm, q_pre, "grasp")
         segments_q = {
-            "approach": [np.r_[arm_q, hand_q], np.r_[q_pre, pre_hand]],
+            "approach": to_pre,
             "pregrasp": [np.r_[q_pre, pre_hand], np.r_[q_pre, pre_hand]],
             "grasp": [np.r_[q, pre_hand + (grasp_hand - pre_hand) * f] for q, f in approach],
         }
@@ -132,6 +134,33 @@ class GraspPlanner:
         return motion
 
     # ---- pieces -------------------------------------------------------------------------------
+    def _approach(self, start: np.ndarray, pre_palm: np.ndarray, q_pre: np.ndarray, pre_hand: np.ndarray,
+                  world: CollisionWorld | None) -> list[np.ndarray]:
+        """Straight to the pre-grasp in joint space or, when that sweeps through something, via a point
+        above it and straight down."""
+        direct = [start, np.r_[q_pre, pre_hand]]
+        if world is None:
+            return direct
+        first_error: PlanError | None = None
+        for rise in (0.0, 0.15, 0.3):
+            if rise == 0.0:
+                waypoints = direct
+            else:
+                above = transform(np.eye(3), (0.0, 0.0, rise)) @ pre_palm
+                try:
+                    q_above = self._solve(above, start[: len(self.arm.arm)], "approach", "the point above the pre-grasp")
+                    down = self._cartesian(above, pre_palm, q_above, "approach")
+                except PlanError:
+                    continue
+                waypoints = [start, np.r_[q_above, pre_hand]] + [np.r_[q, pre_hand] for q, _ in down[1:]]
+            trial = GraspMotion([Segment("approach", self._time(np.stack(waypoints), "approach"), 0.0)])
+            try:
+                self._check(trial, world)
+                return waypoints
+            except PlanError as err:
+                first_error = first_error or err
+        raise first_error or PlanError("approach segment: no collision-free path", "approach")
+
     def _hand_within_limits(self, q: np.ndarray, what: str) -> np.ndarray:
         q = np.asarray(q, dtype=float)
         hand = self.arm.hand

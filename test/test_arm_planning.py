@@ -1,0 +1,128 @@
+"""IK and the grasp motion planner: accuracy, limits, timing and the table, by property tests."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.arm.benchmark import reachable_poses
+from afforddex_core.arm.collision import CollisionWorld, Table
+from afforddex_core.arm.grasp_plan import PHASES, GraspGoal, GraspPlanner, PlanError
+from afforddex_core.arm.ik import GraspIk
+from afforddex_core.geometry.rotations import matrix_to_axis_angle
+
+ARM = ArmModel()
+IK = GraspIk(ARM)
+PLANNER = GraspPlanner(ARM, IK)
+WORLD = CollisionWorld(ARM.description, Table())
+HAND = ARM.hand
+
+
+def test_ik_reaches_random_poses_within_1mm_and_1deg():
+    poses = reachable_poses(60, ARM, seed=3)
+    solved = 0
+    for target in poses:
+        r = IK.solve(target, np.asarray(ARM.home))
+        reached = ARM.palm_pose(r.q)  # our own FK, not mink's
+        pe = np.linalg.norm(reached[:3, 3] - target[:3, 3])
+        re = np.linalg.norm(matrix_to_axis_angle(reached[:3, :3].T @ target[:3, :3]))
+        assert np.all(r.q >= ARM.arm.lower) and np.all(r.q <= ARM.arm.upper)
+        solved += r.solved and pe <= 1e-3 and re <= math.radians(1.0)
+    assert solved >= 0.95 * len(poses)
+
+
+def test_ik_prefers_the_solution_nearest_the_current_state():
+    q_true = np.array([0.3, 0.6, -1.9, 0.2, 0.9, 1.2])
+    target = ARM.palm_pose(q_true)
+    r = IK.solve(target, q_true + 0.05)
+    assert r.solved and np.max(np.abs(r.q - q_true)) < 0.05
+
+
+def test_unreachable_pose_is_reported():
+    far = np.eye(4)
+    far[:3, 3] = (1.5, 0.0, 0.3)
+    r = IK.solve(far)
+    assert not r.solved and "no IK solution" in r.reason
+    with pytest.raises(PlanError, match="unreachable"):
+        PLANNER.plan(GraspGoal(far, np.zeros(16)), np.asarray(ARM.home), np.zeros(16))
+
+
+def _lowest_point_z(geom, pose: np.ndarray) -> float:
+    """Lowest z of a primitive placed at `pose` (exact, independent of fcl)."""
+    r, z_axis = pose[:3, :3], pose[:3, 2]
+    if geom.kind == "box":
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * geom.size
+        return float(np.min(corners @ r.T[:, 2] + pose[2, 3]))
+    if geom.kind == "sphere":
+        return float(pose[2, 3] - geom.size[0])
+    radius, half = geom.size
+    ends = pose[2, 3] + np.array([-half, half]) * z_axis[2]
+    if geom.kind == "capsule":
+        return float(ends.min() - radius)
+    return float(ends.min() - radius * math.sqrt(max(0.0, 1.0 - z_axis[2] ** 2)))
+
+
+@st.composite
+def grasp_cases(draw):
+    q = np.array([draw(st.floats(float(lo), float(hi))) for lo, hi in zip(np.maximum(ARM.arm.lower, -3.0),
+                                                                         np.minimum(ARM.arm.upper, 3.0))])
+    hand = np.array([draw(st.floats(float(lo), float(hi))) for lo, hi in zip(HAND.lower, HAND.upper)])
+    start_hand = np.array([draw(st.floats(float(lo), float(hi))) for lo, hi in zip(HAND.lower, HAND.upper)])
+    return ARM.palm_pose(q), hand, start_hand
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(grasp_cases())
+def test_every_plan_stays_within_limits_and_above_the_table(case):
+    palm, hand_q, start_hand = case
+    try:
+        motion = PLANNER.plan(GraspGoal(palm, hand_q), np.asarray(ARM.home), start_hand, WORLD)
+    except PlanError as err:
+        assert str(err)  # refusing is allowed, with a reason
+        return
+    assert [s.phase for s in motion.segments] == list(PHASES)
+    times, q, v = motion.samples()
+    assert np.all(np.diff(times) > 0)
+    lower, upper = np.r_[ARM.arm.lower, HAND.lower], np.r_[ARM.arm.upper, HAND.upper]
+    vmax = np.r_[ARM.arm.max_velocity, HAND.max_velocity]
+    assert np.all(q >= lower - 1e-9) and np.all(q <= upper + 1e-9)
+    assert np.all(np.abs(v) <= vmax + 1e-9)
+    assert np.allclose(v[0], 0.0) and np.allclose(v[-1], 0.0)
+    hand_links = [link for link in ARM.description.links if link.name in {x.name for x in
+                                                                            __import__("afforddex_core.robots.leap_hand",
+                                                                                       fromlist=["LEAP_RIGHT"]).LEAP_RIGHT.links}]
+    for k in range(0, len(q), 3):
+        poses = ARM.link_poses(q[k, :6], q[k, 6:])
+        for link in hand_links:
+            for g in link.geoms:
+                assert _lowest_point_z(g, poses[link.name] @ g.pose.matrix) >= -1e-6, (link.name, times[k])
+
+
+def test_collisions_name_the_segment_and_the_link():
+    palm = np.eye(4)
+    palm[:3, :3] = np.stack([[0, -1.0, 0], [0, 0, 1.0], [-1.0, 0, 0]], axis=1)
+    palm[:3, 3] = (-0.075, 0.035, 0.01)  # too low: the fingers reach under the table top
+    with pytest.raises(PlanError) as err:
+        PLANNER.plan(GraspGoal(palm, np.full(16, 0.3)), np.asarray(ARM.home), np.zeros(16), WORLD)
+    assert err.value.segment in PHASES and err.value.link and "hits the table" in str(err.value)
+
+
+def test_scene_cloud_blocks_the_arm_but_not_the_grasp_contact():
+    palm = np.eye(4)
+    palm[:3, :3] = np.stack([[0, -1.0, 0], [0, 0, 1.0], [-1.0, 0, 0]], axis=1)
+    palm[:3, 3] = (-0.075, 0.035, 0.125)
+    hand_q = np.array([0, 0.6, 0.6, 0.6] * 3 + [1.2, 0.6, 0.6, 0.6])
+    cylinder = np.array([(0.04 * math.cos(a), 0.04 * math.sin(a), z) for a in np.linspace(0, 2 * math.pi, 40)
+                         for z in np.linspace(0.005, 0.12, 12)])
+    ok = PLANNER.plan(GraspGoal(palm, hand_q), np.asarray(ARM.home), np.zeros(16),
+                      CollisionWorld(ARM.description, Table(), cloud=cylinder))
+    assert ok.duration > 0
+    wall = np.array([(-0.25, y, z) for y in np.linspace(-0.3, 0.3, 40) for z in np.linspace(0.01, 0.6, 40)])
+    with pytest.raises(PlanError, match="scene cloud"):
+        PLANNER.plan(GraspGoal(palm, hand_q), np.asarray(ARM.home), np.zeros(16),
+                     CollisionWorld(ARM.description, Table(), cloud=wall))
