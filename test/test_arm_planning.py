@@ -70,9 +70,9 @@ def _lowest_point_z(geom, pose: np.ndarray) -> float:
 @st.composite
 def grasp_cases(draw):
     q = np.array([draw(st.floats(float(lo), float(hi))) for lo, hi in zip(np.maximum(ARM.arm.lower, -3.0),
-                                                                         np.minimum(ARM.arm.upper, 3.0))])
-    hand = np.array([draw(st.floats(float(lo), float(hi))) for lo, hi in zip(HAND.lower, HAND.upper)])
-    start_hand = np.array([draw(st.floats(float(lo), float(hi))) for lo, hi in zip(HAND.lower, HAND.upper)])
+                                                                         np.minimum(ARM.arm.upper, 3.0), strict=False)])
+    hand = np.array([draw(st.floats(float(lo), float(hi))) for lo, hi in zip(HAND.lower, HAND.upper, strict=False)])
+    start_hand = np.array([draw(st.floats(float(lo), float(hi))) for lo, hi in zip(HAND.lower, HAND.upper, strict=False)])
     return ARM.palm_pose(q), hand, start_hand
 
 

@@ -42,11 +42,12 @@ class GraspGoal:
 class PlanOptions:
     approach_distance: float = 0.10  # m, pre-grasp back-off along the palm's +z
     lift_height: float = 0.10  # m
-    squeeze: float = 0.15  # rad added to the flexion joints (not abduction) for the squeeze
+    squeeze: float = 0.5  # rad further along each joint's closing direction (not abduction): the grip force
     velocity_scale: float = 0.5  # of each joint's velocity limit
     arm_max_acceleration: float = 2.0  # rad/s^2
     hand_max_acceleration: float = 20.0  # rad/s^2
     cartesian_steps: int = 5  # IK waypoints along the straight approach and lift
+    close_start: float = 0.6  # fraction of the approach after which the hand closes to the grasp
     pregrasp_hold_s: float = 0.3
     squeeze_min_s: float = 0.5
     check_step: float = 0.02  # rad: collision checks at least this fine along the path
@@ -90,6 +91,13 @@ class GraspMotion:
         return "done"
 
 
+def squeeze_target(grasp: np.ndarray, pre: np.ndarray, amount: float, mask: np.ndarray, group) -> np.ndarray:
+    """The grasp joints moved `amount` further in the direction each joint closed from the pre-shape
+    (joints that hardly moved, and those outside `mask`, stay)."""
+    direction = np.sign(grasp - pre) * (np.abs(grasp - pre) > 0.05) * mask
+    return np.clip(grasp + amount * direction, group.lower, group.upper)
+
+
 class GraspPlanner:
     def __init__(self, arm: ArmModel | None = None, ik: GraspIk | None = None,
                  options: PlanOptions = PlanOptions()) -> None:
@@ -97,7 +105,7 @@ class GraspPlanner:
         self.ik = ik or GraspIk(self.arm)
         self.options = options
         hand = self.arm.hand
-        self._flexion = np.array([not n.endswith("_abd") and n != "th_cmc" for n in hand.names])
+        self._flexion = np.array([not n.endswith("_abd") for n in hand.names])
 
     def plan(self, goal: GraspGoal, arm_q: np.ndarray, hand_q: np.ndarray,
              world: CollisionWorld | None = None, lift: bool = True) -> GraspMotion:
@@ -106,7 +114,7 @@ class GraspPlanner:
         grasp_hand = self._hand_within_limits(goal.hand_q, "grasp")
         pre_hand = self._hand_within_limits(goal.pregrasp_q if goal.pregrasp_q is not None else 0.5 * grasp_hand,
                                             "pre-grasp")
-        squeeze_hand = np.clip(grasp_hand + o.squeeze * self._flexion, self.arm.hand.lower, self.arm.hand.upper)
+        squeeze_hand = squeeze_target(grasp_hand, pre_hand, o.squeeze, self._flexion, self.arm.hand)
         palm = np.asarray(goal.world_from_palm, dtype=float)
         pre_palm = palm @ transform(np.eye(3), (0.0, 0.0, o.approach_distance))
         q_pre = self._solve(pre_palm, arm_q, "approach", "the pre-grasp pose")
@@ -116,7 +124,7 @@ class GraspPlanner:
         segments_q = {
             "approach": to_pre,
             "pregrasp": [np.r_[q_pre, pre_hand], np.r_[q_pre, pre_hand]],
-            "grasp": [np.r_[q, pre_hand + (grasp_hand - pre_hand) * f] for q, f in approach],
+            "grasp": [np.r_[q, pre_hand + (grasp_hand - pre_hand) * self._closing(f)] for q, f in approach],
         }
         q_grasp = approach[-1][0]
         segments_q["squeeze"] = [np.r_[q_grasp, grasp_hand], np.r_[q_grasp, squeeze_hand]]
@@ -134,6 +142,12 @@ class GraspPlanner:
         return motion
 
     # ---- pieces -------------------------------------------------------------------------------
+    def _closing(self, f: float) -> float:
+        """How far the hand has closed when the palm is fraction f along the approach: the fingers keep
+        the pre-shape until `close_start`, so they do not sweep into the object from afar."""
+        s = self.options.close_start
+        return float(np.clip((f - s) / (1.0 - s), 0.0, 1.0))
+
     def _approach(self, start: np.ndarray, pre_palm: np.ndarray, q_pre: np.ndarray, pre_hand: np.ndarray,
                   world: CollisionWorld | None) -> list[np.ndarray]:
         """Straight to the pre-grasp in joint space or, when that sweeps through something, via a point
