@@ -6,18 +6,24 @@ import sys
 from collections.abc import Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 
 
-def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
-    """Create the node, spin until SIGINT/SIGTERM or an exit request, and shut down cleanly."""
+def run_node(factory: Callable[[], Node], args: list[str] | None = None, threads: int = 1) -> int:
+    """Create the node, spin until SIGINT/SIGTERM or an exit request, and shut down cleanly.
+    `threads` > 1 spins a multi-threaded executor (nodes with long-running action goals)."""
     rclpy.init(args=sys.argv if args is None else args)
     node = None
     code = 0
     try:
         node = factory()
-        rclpy.spin(node)
+        if threads > 1:
+            executor = MultiThreadedExecutor(num_threads=threads)
+            executor.add_node(node)
+            executor.spin()
+        else:
+            rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except SystemExit as exc:  # a node may end itself (fault injection, fatal config)

@@ -1,0 +1,270 @@
+"""Node `grasp_dispatch`: the ExecuteGrasp action.
+
+Plans the grasp motion (IK, timing, collision with the table and the latest scene cloud),
+sends the arm's JointTrajectory to the Gen3 controller and streams cmd_leap (LEAP
+convention) at a steady rate, watches /joint_states and the hand's states, and aborts
+when a driver is silent for 0.5 s, tracking error exceeds its tolerance, or planning
+fails (before anything moves). Cancel holds the arm where it is.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState, PointCloud2
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.arm.collision import CollisionWorld, Table
+from afforddex_core.arm.grasp_plan import GraspMotion, GraspPlanner, PlanError, PlanOptions
+from afforddex_core.arm.monitor import ExecutionMonitor, MonitorConfig
+from afforddex_core.geometry.rotations import rpy_to_matrix, transform
+from afforddex_core.robots.leap_hand import model_to_driver
+from afforddex_msgs.action import ExecuteGrasp
+from afforddex_ros.conversions import s_to_duration, time_to_s
+from afforddex_ros.grasp_msgs import GraspMessageError, goal_from_msg
+from afforddex_ros.node_main import run_node
+from afforddex_ros.params import declare, float_list
+from afforddex_ros.pointcloud import from_pointcloud2
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_LIFT_SETTLE_S = 1.0
+
+
+class _Latest:
+    """The latest message of a topic with its arrival time (thread-safe)."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.msg = None
+        self.received: float | None = None
+
+    def set(self, msg, now: float) -> None:
+        with self.lock:
+            self.msg, self.received = msg, now
+
+    def get(self):
+        with self.lock:
+            return self.msg, self.received
+
+
+class GraspDispatch(Node):
+    def __init__(self) -> None:
+        super().__init__("grasp_dispatch")
+        base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0], "Arm base in the world: x y z roll pitch yaw")
+        self.world_frame = declare(self, "world_frame", "world", "Frame of grasps, clouds and the base pose")
+        self.rate = declare(self, "rate_hz", 50.0, "Hand command and monitoring rate (Hz)", low=5.0, high=500.0)
+        self.lead_s = declare(self, "start_lead_s", 0.3, "Delay between sending and the motion's start (s)",
+                              low=0.05, high=5.0)
+        self.sample_s = declare(self, "trajectory_sample_s", 0.1, "Spacing of the sent trajectory points (s)",
+                                low=0.01, high=1.0)
+        table_z = declare(self, "table_top_z", 0.0, "Height of the table top in the world (m)")
+        self.state_wait_s = declare(self, "state_wait_s", 5.0, "How long a goal waits for the first driver states (s)",
+                                    low=0.0, high=60.0)
+        options = PlanOptions(
+            approach_distance=declare(self, "approach_distance", 0.10, "Pre-grasp back-off (m)", low=0.0, high=0.5),
+            lift_height=declare(self, "lift_height", 0.10, "Default lift (m)", low=0.0, high=0.5),
+            velocity_scale=declare(self, "velocity_scale", 0.5, "Fraction of the joint velocity limits",
+                                   low=0.01, high=1.0),
+        )
+        self.monitor_config = MonitorConfig(
+            tracking_tolerance=declare(self, "tracking_tolerance", 0.15, "Arm tracking error that aborts (rad)",
+                                       low=0.001, high=3.0),
+            silence_timeout=declare(self, "silence_timeout_s", 0.5, "Driver silence that aborts (s)", low=0.05, high=10.0),
+        )
+        arm_cmd = declare(self, "arm_command_topic", "/joint_trajectory_controller/joint_trajectory",
+                          "Gen3 controller JointTrajectory input")
+        arm_state = declare(self, "arm_state_topic", "/joint_states", "Gen3 JointState")
+        hand_cmd = declare(self, "hand_command_topic", "cmd_leap", "LEAP command (LEAP convention)")
+        hand_state = declare(self, "hand_state_topic", "/leap_hand/joint_states", "LEAP JointState (model convention)")
+        cloud = declare(self, "scene_cloud_topic", "/afforddex/scene_cloud", "Scene cloud for collision checks")
+        obj = declare(self, "object_pose_topic", "/afforddex/object_pose", "Object pose for judging the lift (twin)")
+        self.arm = ArmModel(base=transform(rpy_to_matrix(base[3:]), base[:3]))
+        self.planner = GraspPlanner(self.arm, options=options)
+        self.table = Table(top_z=table_z)
+        self.lift_default = options.lift_height
+        self.group = ReentrantCallbackGroup()
+        self.arm_state, self.hand_state, self.cloud, self.object = _Latest(), _Latest(), _Latest(), _Latest()
+        self.create_subscription(JointState, arm_state, lambda m: self.arm_state.set(m, self._now()), 10,
+                                 callback_group=self.group)
+        self.create_subscription(JointState, hand_state, lambda m: self.hand_state.set(m, self._now()), 10,
+                                 callback_group=self.group)
+        self.create_subscription(PointCloud2, cloud, lambda m: self.cloud.set(m, self._now()), LATCHED,
+                                 callback_group=self.group)
+        self.create_subscription(PoseStamped, obj, lambda m: self.object.set(m, self._now()), 10,
+                                 callback_group=self.group)
+        self.arm_pub = self.create_publisher(JointTrajectory, arm_cmd, 10)
+        self.hand_pub = self.create_publisher(JointState, hand_cmd, 10)
+        self._busy = threading.Lock()
+        self.server = ActionServer(self, ExecuteGrasp, "/afforddex/execute_grasp", self.execute,
+                                   goal_callback=self.on_goal, cancel_callback=self.on_cancel,
+                                   callback_group=self.group)
+        self.get_logger().info(f"grasp_dispatch ready: /afforddex/execute_grasp -> {arm_cmd} + {hand_cmd}")
+
+    def _now(self) -> float:
+        return time.monotonic()
+
+    def on_goal(self, _goal) -> GoalResponse:
+        if self._busy.locked():
+            self.get_logger().warning("refusing a grasp goal: another one is executing")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def on_cancel(self, _goal) -> CancelResponse:
+        """Stop the arm at once; the goal's loop then ends the goal as canceled."""
+        self._hold_arm()
+        return CancelResponse.ACCEPT
+
+    # ---- the goal -----------------------------------------------------------------------------
+    def execute(self, handle) -> ExecuteGrasp.Result:
+        with self._busy:
+            return self._execute(handle)
+
+    def _execute(self, handle) -> ExecuteGrasp.Result:
+        goal = handle.request
+        feedback = ExecuteGrasp.Feedback(phase="plan", progress=0.0)
+        handle.publish_feedback(feedback)
+        try:
+            motion, object_z0 = self._plan(goal)
+        except (PlanError, GraspMessageError, RuntimeError) as err:
+            self.get_logger().error(f"grasp refused before any motion: {err}")
+            handle.abort()
+            return ExecuteGrasp.Result(success=False, message=f"planning failed: {err}")
+        start_wall = self._now() + self.lead_s
+        self._send_arm(motion, self.get_clock().now().nanoseconds * 1e-9 + self.lead_s)
+        monitor = ExecutionMonitor(motion, start_wall, self.monitor_config)
+        period = 1.0 / self.rate
+        last_phase = ""
+        while True:
+            now = self._now()
+            if handle.is_cancel_requested:  # on_cancel has stopped the arm already
+                handle.canceled()
+                return ExecuteGrasp.Result(success=False, message=f"canceled in the {last_phase or 'approach'} phase",
+                                           max_tracking_error=monitor.max_tracking_error)
+            arm_msg, arm_rx = self.arm_state.get()
+            _, hand_rx = self.hand_state.get()
+            arm_q, arm_stamp = self._arm_positions(arm_msg)
+            verdict = monitor.check(now, arm_q, None if arm_stamp is None else arm_stamp, arm_rx, hand_rx)
+            if verdict.status == "abort":
+                self.get_logger().error(f"grasp aborted: {verdict.reason}")
+                if "arm driver is silent" not in verdict.reason:
+                    self._hold_arm()
+                handle.abort()
+                return ExecuteGrasp.Result(success=False, message=verdict.reason,
+                                           max_tracking_error=monitor.max_tracking_error)
+            _, hand_target = monitor.planned(now - start_wall)
+            command = JointState(position=float_list(model_to_driver(hand_target)))
+            command.header.stamp = self.get_clock().now().to_msg()
+            self.hand_pub.publish(command)
+            if verdict.phase != last_phase or int(verdict.progress * 20) != int(feedback.progress * 20):
+                feedback.phase, feedback.progress = verdict.phase, verdict.progress
+                handle.publish_feedback(feedback)
+                last_phase = verdict.phase
+            if verdict.status == "done":
+                break
+            time.sleep(max(0.0, period - (self._now() - now)))
+        lifted, note = self._judge_lift(object_z0)
+        handle.publish_feedback(ExecuteGrasp.Feedback(phase="done", progress=1.0))
+        handle.succeed()
+        return ExecuteGrasp.Result(success=True, message=f"grasp executed; {note}", lifted=lifted,
+                                   max_tracking_error=monitor.max_tracking_error)
+
+    def _plan(self, goal) -> tuple[GraspMotion, float | None]:
+        target = goal_from_msg(goal.grasp, self.world_frame)
+        deadline = self._now() + self.state_wait_s  # just after start, discovery may still be under way
+        while True:
+            arm_msg, arm_rx = self.arm_state.get()
+            hand_msg, hand_rx = self.hand_state.get()
+            now = self._now()
+            fresh = [rx is not None and now - rx <= self.monitor_config.silence_timeout for rx in (arm_rx, hand_rx)]
+            if all(fresh) or now > deadline:
+                break
+            time.sleep(0.02)
+        if arm_rx is None or now - arm_rx > self.monitor_config.silence_timeout:
+            raise RuntimeError("no recent arm state on the arm state topic")
+        if hand_rx is None or now - hand_rx > self.monitor_config.silence_timeout:
+            raise RuntimeError("no recent hand state on the hand state topic")
+        arm_q, _ = self._arm_positions(arm_msg)
+        hand_q = self._hand_positions(hand_msg)
+        cloud_msg, _ = self.cloud.get()
+        cloud = from_pointcloud2(cloud_msg, ["x", "y", "z"]) if cloud_msg is not None else None
+        world = CollisionWorld(self.arm.description, self.table, cloud=cloud)
+        lift = goal.lift_height if goal.lift_height > 0 else self.lift_default
+        planner = GraspPlanner(self.arm, self.planner.ik, PlanOptions(**{**self.planner.options.__dict__,
+                                                                         "lift_height": lift}))
+        motion = planner.plan(target, arm_q, hand_q, world, lift=goal.lift)
+        obj_msg, obj_rx = self.object.get()
+        z0 = obj_msg.pose.position.z if obj_msg is not None and now - obj_rx < 1.0 else None
+        return motion, z0
+
+    def _send_arm(self, motion: GraspMotion, start_stamp: float) -> None:
+        times, q, v = motion.samples()
+        n = motion.arm_joints
+        keep = [0]
+        for k in range(1, len(times)):
+            if times[k] - times[keep[-1]] >= self.sample_s - 1e-9 or k == len(times) - 1:
+                keep.append(k)
+        msg = JointTrajectory(joint_names=list(self.arm.arm.names))
+        sec = int(start_stamp)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, int((start_stamp - sec) * 1e9)
+        for k in keep[1:]:
+            msg.points.append(JointTrajectoryPoint(positions=float_list(q[k, :n]), velocities=float_list(v[k, :n]),
+                                                   time_from_start=s_to_duration(float(times[k]))))
+        self.arm_pub.publish(msg)
+
+    def _hold_arm(self, stop_s: float = 0.08) -> None:
+        """Decelerate to rest within `stop_s`: a cubic from the current motion to a point half a stopping
+        distance ahead, at zero velocity (no backwards jump to a stale position)."""
+        arm_msg, _ = self.arm_state.get()
+        q, stamp = self._arm_positions(arm_msg)
+        if q is None:
+            return
+        names = list(arm_msg.name)
+        try:
+            v = np.array([arm_msg.velocity[names.index(n)] for n in self.arm.arm.names], dtype=float)
+        except (ValueError, IndexError):
+            v = np.zeros_like(q)
+        age = max(0.0, self._now() - stamp)
+        q_stop = np.clip(q + v * (age + 0.5 * stop_s), self.arm.arm.lower, self.arm.arm.upper)
+        msg = JointTrajectory(joint_names=list(self.arm.arm.names))
+        msg.points.append(JointTrajectoryPoint(positions=float_list(q_stop), velocities=[0.0] * len(q),
+                                               time_from_start=s_to_duration(stop_s)))
+        self.arm_pub.publish(msg)
+
+    def _arm_positions(self, msg) -> tuple[np.ndarray | None, float | None]:
+        if msg is None:
+            return None, None
+        names = list(msg.name)
+        try:
+            q = np.array([msg.position[names.index(n)] for n in self.arm.arm.names], dtype=float)
+        except (ValueError, IndexError):
+            return None, None
+        # the state's stamp on the dispatcher's monotonic clock: ROS time now minus its age
+        age = self.get_clock().now().nanoseconds * 1e-9 - time_to_s(msg.header.stamp)
+        return q, self._now() - max(0.0, age)
+
+    def _hand_positions(self, msg) -> np.ndarray:
+        names = list(msg.name)
+        try:
+            return np.array([msg.position[names.index(n)] for n in self.arm.hand.names], dtype=float)
+        except (ValueError, IndexError) as err:
+            raise RuntimeError(f"hand state lacks the LEAP joints ({err})") from err
+
+    def _judge_lift(self, z0: float | None) -> tuple[bool, str]:
+        if z0 is None:
+            return False, "no object pose, so the lift was not measured"
+        time.sleep(_LIFT_SETTLE_S)
+        msg, _ = self.object.get()
+        rise = msg.pose.position.z - z0
+        return rise >= 0.03, f"object rose {100 * rise:.1f} cm"
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(GraspDispatch, args, threads=4)

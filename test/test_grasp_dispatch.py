@@ -1,0 +1,167 @@
+"""grasp_dispatch across processes with the mock drivers: phases, cancel, a dead driver, refusal."""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+from rclpy.action import ActionClient
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
+
+from afforddex_core.arm.grasp_plan import GraspGoal
+from afforddex_core.sim.grasps import CLOSE_TARGET, PRESHAPE, top_grasp_pose
+from afforddex_core.sim.objects import SimObject
+from afforddex_msgs.action import ExecuteGrasp
+from afforddex_msgs.msg import TrajectoryControllerStatus
+from afforddex_ros.conversions import time_to_s
+from afforddex_ros.grasp_msgs import goal_to_msg
+from ros_fixtures import driver, wait_for
+
+ACTION = "/afforddex/execute_grasp"
+TRAJ = "/joint_trajectory_controller/joint_trajectory"
+STATUS = "/joint_trajectory_controller/status"
+FAST = {"velocity_scale": 1.0}
+LATCHED = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def reachable_goal() -> GraspGoal:
+    return GraspGoal(top_grasp_pose(SimObject("cylinder", (0.04, 0.08))), CLOSE_TARGET, PRESHAPE)
+
+
+class GoalRun:
+    """Sends one ExecuteGrasp goal from the probe and records feedback and the result."""
+
+    def __init__(self, probe, goal: GraspGoal, lift: bool = True) -> None:
+        self.client = ActionClient(probe.node, ExecuteGrasp, ACTION)
+        assert self.client.wait_for_server(timeout_sec=60), "no ExecuteGrasp server"
+        self.feedback: list[tuple[float, str, float]] = []
+        self.done = threading.Event()
+        self.result = None
+        request = ExecuteGrasp.Goal(grasp=goal_to_msg(goal), lift=lift)
+        future = self.client.send_goal_async(request, feedback_callback=self._on_feedback)
+        self.handle = wait_for(lambda: future.result() if future.done() else None, 30, "goal acceptance")
+        assert self.handle.accepted
+        self.handle.get_result_async().add_done_callback(self._on_result)
+
+    def _on_feedback(self, msg) -> None:
+        self.feedback.append((time.monotonic(), msg.feedback.phase, msg.feedback.progress))
+
+    def _on_result(self, future) -> None:
+        self.result = future.result()
+        self.done.set()
+
+    def wait(self, timeout: float):
+        assert self.done.wait(timeout), "no result"
+        return self.result
+
+    def phases(self) -> list[str]:
+        out: list[str] = []
+        for _, phase, _ in self.feedback:
+            if not out or out[-1] != phase:
+                out.append(phase)
+        return out
+
+
+@pytest.fixture
+def hardware(probe, launch):
+    # the probe listens to what the tests look at and no more: every 100 Hz topic costs it CPU
+    probe.collect(JointState, "/joint_states")
+    probe.collect(JointTrajectory, TRAJ)
+    probe.collect(TrajectoryControllerStatus, STATUS, LATCHED)
+    probe.collect(JointState, "/cmd_leap")
+    arm = launch([driver("mock_gen3_driver")], name="arm")
+    launch([driver("mock_leap_driver"), driver("grasp_dispatch", **FAST)], name="hand_dispatch")
+    wait_for(lambda: probe.messages("/joint_states"), 60, "arm states")
+    return probe, arm
+
+
+def test_goal_runs_through_every_phase_and_succeeds(hardware):
+    probe, _ = hardware
+    run = GoalRun(probe, reachable_goal())
+    wrapped = run.wait(90)
+    assert wrapped.result.success, wrapped.result.message
+    # "plan" goes out right after acceptance and may beat the feedback subscription; "done" goes out
+    # just before the result and may arrive after it: the motion phases must all be there, in order
+    time.sleep(0.2)
+    phases = run.phases()
+    assert [p for p in phases if p not in ("plan", "done")] == ["approach", "pregrasp", "grasp", "squeeze", "lift"]
+    assert "plan" not in phases or phases[0] == "plan"
+    assert "done" not in phases or phases[-1] == "done"
+    assert wrapped.result.max_tracking_error < 0.05
+    assert "not measured" in wrapped.result.message  # the mock drivers have no object
+    assert len(probe.messages("/joint_trajectory_controller/joint_trajectory")) == 1
+    assert len(probe.messages("/cmd_leap")) > 50
+
+
+def _cancel_once(probe) -> tuple[float, float]:
+    """Start a goal, cancel it mid-approach; (dispatcher reaction + driver braking, end to end) in s."""
+    run = GoalRun(probe, reachable_goal())
+    wait_for(lambda: any(p == "approach" and pr > 0.1 for _, p, pr in run.feedback), 60, "motion under way")
+    assert np.max(np.abs(probe.messages("/joint_states")[-1].velocity)) > 0.05, "the arm should be moving"
+    asked = time.monotonic()
+    cancel = run.handle.cancel_goal_async()
+    wait_for(lambda: cancel.done(), 10, "cancel response")
+    assert "canceled" in run.wait(10).result.message
+
+    def stopped_at():
+        for arrived, msg in list(probe.received["/joint_states"]):
+            if arrived > asked and np.max(np.abs(msg.velocity)) < 1e-6:
+                return arrived
+        return None
+
+    t_stop = wait_for(stopped_at, 5, "the arm to stop")
+    hold = wait_for(lambda: [t for t, _ in probe.received[TRAJ] if t > asked], 5, "the stop trajectory")[0]
+    statuses = [m for t, m in list(probe.received[STATUS]) if t > asked]
+    preempt = next(m for m in statuses if "preempted" in m.reason)
+    done = next(m for m in statuses if m.state == TrajectoryControllerStatus.DONE)
+    reaction = hold - asked  # the dispatcher: cancel request -> stop trajectory on the wire
+    braking = time_to_s(done.header.stamp) - time_to_s(preempt.header.stamp)  # the driver: stop received -> at rest
+    print(f"cancel: stop sent after {1000 * reaction:.0f} ms, at rest {1000 * braking:.0f} ms after the driver got it; "
+          f"end to end as seen by the test {1000 * (t_stop - asked):.0f} ms")
+    q = np.asarray(probe.messages("/joint_states")[-1].position)
+    time.sleep(0.3)
+    assert np.allclose(np.asarray(probe.messages("/joint_states")[-1].position), q), "the arm must stay put"
+    return reaction + braking, t_stop - asked
+
+
+def test_cancel_stops_the_arm_within_200_ms(hardware):
+    """Three cancels: the median stop time within 0.2 s; none beyond 1 s even when the 2-core test
+    machine stalls a process for a few hundred milliseconds."""
+    probe, _ = hardware
+    stops = [_cancel_once(probe) for _ in range(3)]
+    assert float(np.median([s for s, _ in stops])) <= 0.2, stops
+    assert max(e for _, e in stops) <= 1.0, stops
+
+
+def test_killing_the_arm_driver_aborts_within_1_s_and_nothing_more_is_sent(hardware):
+    probe, arm = hardware
+    run = GoalRun(probe, reachable_goal())
+    wait_for(lambda: any(p == "approach" and pr > 0.1 for _, p, pr in run.feedback), 60, "motion under way")
+    arm.proc.send_signal(signal.SIGKILL)
+    killed = time.monotonic()
+    wrapped = run.wait(10)
+    took = time.monotonic() - killed
+    aborted_at = probe.now_s()
+    assert not wrapped.result.success and "arm driver is silent" in wrapped.result.message
+    assert took <= 1.0, f"aborted {took:.2f} s after the kill"
+    time.sleep(0.5)  # let anything still in flight arrive
+    late = [m for m in probe.messages("/cmd_leap") if time_to_s(m.header.stamp) > aborted_at]
+    assert late == [], f"{len(late)} hand commands were sent after the abort"
+    assert len(probe.messages("/joint_trajectory_controller/joint_trajectory")) == 1, "no stop was sent to a dead arm"
+
+
+def test_unreachable_grasp_is_refused_before_any_motion(hardware):
+    probe, _ = hardware
+    far = reachable_goal().world_from_palm.copy()
+    far[:3, 3] = (1.5, 0.0, 0.3)
+    run = GoalRun(probe, GraspGoal(far, CLOSE_TARGET, PRESHAPE))
+    wrapped = run.wait(30)
+    assert not wrapped.result.success and "unreachable" in wrapped.result.message
+    time.sleep(0.3)
+    assert probe.messages("/joint_trajectory_controller/joint_trajectory") == []
+    assert probe.messages("/cmd_leap") == []
