@@ -18,13 +18,17 @@ app.add_typer(eval_app, name="eval")
 @app.command()
 def launch(
     file: Path = typer.Argument(..., help="YAML launch description (see afforddex_core/launch/description.py)"),
+    arguments: list[str] = typer.Argument(None, help="launch arguments as name:=value, e.g. hardware:=twin"),
     grace_s: float = typer.Option(5.0, help="Seconds to wait after each stop signal before escalating"),
 ) -> None:
     """Start every node of a launch file as its own process; Ctrl-C stops them all."""
     from afforddex_core.launch import Launcher, LaunchFileError, load_launch_file
 
     try:
-        desc = load_launch_file(file)
+        bad = [a for a in arguments or [] if ":=" not in a]
+        if bad:
+            raise LaunchFileError(f"launch arguments must look like name:=value, got {bad}")
+        desc = load_launch_file(file, dict(a.split(":=", 1) for a in arguments or []))
     except LaunchFileError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
@@ -212,6 +216,91 @@ def parse(
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
     typer.echo(json.dumps(result.to_dict(), indent=2))
+
+
+@app.command("make-grasp")
+def make_grasp(
+    out: Path = typer.Argument(..., help="grasp file (JSON) to write"),
+    kind: str = typer.Option("cylinder", help="cylinder | box | mug"),
+    size: str = typer.Option("0.04,0.08", help="cylinder/mug: radius,half height; box: three half extents (m)"),
+    xy: str = typer.Option("0,0", help="object position on the table (m)"),
+) -> None:
+    """Construct a grasp of a primitive that holds in the static MuJoCo test and write it."""
+    from afforddex_core.grasp.grasp_file import save_grasp
+    from afforddex_core.sim.grasps import construct_grasp
+    from afforddex_core.sim.objects import SimObject
+
+    try:
+        obj = SimObject(kind, tuple(float(v) for v in size.split(",")), tuple(float(v) for v in xy.split(",")))
+    except ValueError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    found = construct_grasp(obj)
+    if found is None:
+        typer.echo(f"error: no top grasp of this {kind} held in the static test", err=True)
+        raise typer.Exit(1)
+    grasp, held = found
+    save_grasp(out, grasp.goal, obj)
+    typer.echo(f"wrote {out}: held {100 * held.min_rise:.1f} cm up over the 2 s static hold")
+
+
+@app.command()
+def execute(
+    grasp: Path = typer.Argument(..., help="grasp file (JSON, see afforddex_core/grasp/grasp_file.py)"),
+    kind: str = typer.Option(None, help="object to put on the table if the file names none: cylinder | box | mug"),
+    size: str = typer.Option("0.04,0.08", help="its size (see make-grasp)"),
+) -> None:
+    """Execute a grasp on the MuJoCo twin without ROS: prints the phases and whether the object was lifted."""
+    from afforddex_core.arm.grasp_plan import PlanError
+    from afforddex_core.grasp.grasp_file import GraspFileError, load_grasp
+    from afforddex_core.sim.execute import execute_grasp
+    from afforddex_core.sim.objects import SimObject
+    from afforddex_core.sim.twin import Twin
+    from afforddex_core.sim.twin_scene import TwinScene
+
+    try:
+        goal, obj = load_grasp(grasp)
+        if kind is not None:
+            obj = SimObject(kind, tuple(float(v) for v in size.split(",")))
+        result = execute_grasp(Twin(TwinScene(obj)), goal,
+                               on_phase=lambda phase, t: typer.echo(f"  {t:6.2f} s  {phase}"))
+    except (GraspFileError, PlanError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    typer.echo(f"motion {result.duration:.2f} s, max arm tracking error {result.max_tracking_error:.4f} rad, "
+               f"twin at {result.real_time_factor:.1f}x real time")
+    typer.echo(f"object {'LIFTED' if result.lifted else 'NOT lifted'}: lowest rise over the 2 s hold "
+               f"{100 * result.min_rise:.1f} cm (needs 3 cm)")
+    raise typer.Exit(0 if result.lifted else 1)
+
+
+@app.command("bench-ik")
+def bench_ik(poses: int = typer.Option(500, min=1, help="random reachable hand poses")) -> None:
+    """IK success within 1 mm / 1 deg on random reachable hand poses, and the solve time."""
+    from afforddex_core.arm.benchmark import run
+
+    r = run(poses)
+    typer.echo(f"IK: {r.within_tolerance}/{r.poses} poses ({100 * r.rate:.1f}%) solved within 1 mm and 1 deg "
+               f"(checked by our FK); median {r.median_ms:.2f} ms, p90 {r.p90_ms:.2f} ms; worst solved error "
+               f"{r.max_position_error_mm:.3f} mm, {r.max_rotation_error_deg:.3f} deg")
+
+
+@app.command("bench-twin")
+def bench_twin(objects: int = typer.Option(30, min=1, help="random boxes, cylinders and mugs"),
+               seed: int = typer.Option(0, help="object seed")) -> None:
+    """Constructed grasps executed on the twin: lift rate (3 cm for 2 s) and real-time factor."""
+    import numpy as np
+
+    from afforddex_core.sim.benchmark import run
+
+    r = run(objects, seed, progress=lambda line: typer.echo(f"  {line}"))
+    typer.echo(f"objects {r.objects}; grasps that held statically {r.constructed}; executed {r.executed}; "
+               f"lifted {r.lifted} ({100 * r.lift_rate:.1f}%); by kind (executed, lifted): {r.by_kind}")
+    for failure in r.plan_failures:
+        typer.echo(f"  refused by the planner: {failure}")
+    if r.real_time_factors:
+        typer.echo(f"twin real-time factor: median {np.median(r.real_time_factors):.1f}x, "
+                   f"min {min(r.real_time_factors):.1f}x")
 
 
 @app.command()

@@ -101,6 +101,12 @@ class GraspDispatch(Node):
         self.create_subscription(PoseStamped, obj, lambda m: self.object.set(m, self._now()), 10,
                                  callback_group=self.group)
         self.arm_pub = self.create_publisher(JointTrajectory, arm_cmd, 10)
+        self.follow = None
+        if declare(self, "use_follow_joint_trajectory", False,
+                   "Send the arm motion as a control_msgs FollowJointTrajectory goal instead of the topic"):
+            self.follow = self._follow_client(declare(
+                self, "follow_joint_trajectory_action", "/joint_trajectory_controller/follow_joint_trajectory",
+                "FollowJointTrajectory action of the Gen3 controller"))
         self.hand_pub = self.create_publisher(JointState, hand_cmd, 10)
         self._busy = threading.Lock()
         self.server = ActionServer(self, ExecuteGrasp, "/afforddex/execute_grasp", self.execute,
@@ -217,7 +223,7 @@ class GraspDispatch(Node):
         for k in keep[1:]:
             msg.points.append(JointTrajectoryPoint(positions=float_list(q[k, :n]), velocities=float_list(v[k, :n]),
                                                    time_from_start=s_to_duration(float(times[k]))))
-        self.arm_pub.publish(msg)
+        self._publish_arm(msg)
 
     def _hold_arm(self, stop_s: float = 0.08) -> None:
         """Decelerate to rest within `stop_s`: a cubic from the current motion to a point half a stopping
@@ -236,7 +242,27 @@ class GraspDispatch(Node):
         msg = JointTrajectory(joint_names=list(self.arm.arm.names))
         msg.points.append(JointTrajectoryPoint(positions=float_list(q_stop), velocities=[0.0] * len(q),
                                                time_from_start=s_to_duration(stop_s)))
-        self.arm_pub.publish(msg)
+        self._publish_arm(msg)
+
+    def _follow_client(self, name: str):
+        try:
+            from control_msgs.action import FollowJointTrajectory
+            from rclpy.action import ActionClient
+        except ImportError as err:
+            raise ValueError("use_follow_joint_trajectory needs control_msgs (ros-jazzy-control-msgs on a ROS "
+                             "workstation); it is not importable here") from err
+        self._follow_type = FollowJointTrajectory
+        return ActionClient(self, FollowJointTrajectory, name, callback_group=self.group)
+
+    def _publish_arm(self, msg: JointTrajectory) -> None:
+        """To the controller's topic, or as a FollowJointTrajectory goal (which preempts the running one)."""
+        if self.follow is None:
+            self.arm_pub.publish(msg)
+            return
+        if not self.follow.wait_for_server(timeout_sec=1.0):
+            self.get_logger().error("FollowJointTrajectory server not available; motion not sent")
+            return
+        self.follow.send_goal_async(self._follow_type.Goal(trajectory=msg))
 
     def _arm_positions(self, msg) -> tuple[np.ndarray | None, float | None]:
         if msg is None:

@@ -1,12 +1,23 @@
-# Pip-route launch description of the suite so far: `afforddex launch launch/afforddex.yaml`.
-# The mock drivers and the intention node, each in its own process.
+# Pip-route launch description of the suite: `afforddex launch launch/afforddex.yaml [hardware:=twin]`.
+# hardware: mock (the simple mock drivers) | twin (the MuJoCo twin behind the same interfaces)
+#           | real (no drivers: the Kinova and LEAP nodes run elsewhere, see params/real_hardware.yaml)
+arguments: {hardware: mock}
 nodes:
   - name: mock_gen3_driver
     executable: mock_gen3_driver
     parameters: ../params/mock_hardware.yaml
+    when: {hardware: mock}
   - name: mock_leap_driver
     executable: mock_leap_driver
     parameters: ../params/mock_hardware.yaml
+    when: {hardware: mock}
+  - name: sim_world
+    executable: sim_world
+    parameters: ../params/twin.yaml
+    when: {hardware: twin}
   - name: intention
     executable: intention
     parameters: ../params/intention.yaml
+  - name: grasp_dispatch
+    executable: grasp_dispatch
+    parameters: ../params/grasp_dispatch.yaml

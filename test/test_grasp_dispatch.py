@@ -165,3 +165,14 @@ def test_unreachable_grasp_is_refused_before_any_motion(hardware):
     time.sleep(0.3)
     assert probe.messages("/joint_trajectory_controller/joint_trajectory") == []
     assert probe.messages("/cmd_leap") == []
+
+
+def test_follow_joint_trajectory_needs_control_msgs(launch):
+    try:
+        import control_msgs  # noqa: F401
+    except ImportError:
+        lp = launch([driver("grasp_dispatch", use_follow_joint_trajectory=True)], name="fjt")
+        assert lp.proc.wait(timeout=60) != 0
+        assert "needs control_msgs" in lp.output()
+    else:
+        pytest.skip("control_msgs is importable: the action route is used on this workstation")

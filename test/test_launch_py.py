@@ -24,13 +24,19 @@ def test_launch_description_declares_use_mock_hardware_and_both_drivers():
     spec.loader.exec_module(module)
     desc = module.generate_launch_description()
     args = [e for e in desc.entities if isinstance(e, DeclareLaunchArgument)]
-    assert [a.name for a in args] == ["use_mock_hardware", "intention_backend"]
+    assert [a.name for a in args] == ["use_mock_hardware", "use_twin", "intention_backend"]
     nodes = [e for e in desc.entities if isinstance(e, Node)]
-    assert {n.node_executable for n in nodes} == {"mock_gen3_driver", "mock_leap_driver", "intention"}
-    context = LaunchContext()
-    context.launch_configurations["use_mock_hardware"] = "false"
-    drivers = [n for n in nodes if n.node_executable.startswith("mock_")]
-    assert not any(n.condition.evaluate(context) for n in drivers)
+    assert {n.node_executable for n in nodes} == {"mock_gen3_driver", "mock_leap_driver", "sim_world", "intention",
+                                                  "grasp_dispatch"}
+
+    def started(**launch_args) -> set[str]:
+        context = LaunchContext()
+        context.launch_configurations.update({"use_mock_hardware": "true", "use_twin": "false", **launch_args})
+        return {n.node_executable for n in nodes if n.condition is None or n.condition.evaluate(context)}
+
+    assert started() == {"mock_gen3_driver", "mock_leap_driver", "intention", "grasp_dispatch"}
+    assert started(use_twin="true") == {"sim_world", "intention", "grasp_dispatch"}
+    assert started(use_mock_hardware="false") == {"intention", "grasp_dispatch"}
 
 
 def test_launch_file_is_valid_python():

@@ -15,14 +15,17 @@ RANGED = {
                          "fault_silence_after_s", "fault_freeze_after_s", "fault_crash_after_s", "fault_noise_std",
                          "fault_seed"},
     "intention": {"mllm.timeout_s"},
+    "sim_world": {"rate_hz", "object_mass", "current_limit_ma"},
+    "grasp_dispatch": {"rate_hz", "velocity_scale", "tracking_tolerance", "silence_timeout_s", "approach_distance"},
 }
+SHIPPED = {"intention": "intention.yaml", "sim_world": "twin.yaml", "grasp_dispatch": "grasp_dispatch.yaml"}
 
 
 @pytest.mark.parametrize("node", sorted(RANGED))
 def test_parameters_have_descriptors(probe, launch, node):
     entry = driver(node)
-    if node == "intention":  # the shipped parameter file of that node
-        entry["parameters"] = [str(PARAMS.parent / "intention.yaml")]
+    if node in SHIPPED:  # the shipped parameter file of that node
+        entry["parameters"] = [str(PARAMS.parent / SHIPPED[node])]
     launch([entry], name=node)
     names = probe.call(ListParameters, f"/{node}/list_parameters", ListParameters.Request(), timeout=30).result.names
     own = [n for n in names if n != "use_sim_time" and not n.startswith("qos_overrides")]

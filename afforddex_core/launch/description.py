@@ -13,6 +13,8 @@ A launch file is YAML:
         max_respawns: 5                 # 0 = no limit
         exit_ends_launch: false         # when it exits, stop the launch with its status
         env: {SOME_VAR: value}
+        when: {hardware: mock}          # start only when the launch argument has this value (or one of a list)
+    arguments: {hardware: mock}         # launch arguments and their defaults (`name:=value` overrides)
 
 Relative parameter files are relative to the launch file's folder.
 """
@@ -27,7 +29,7 @@ import yaml
 
 _NODE_KEYS = {
     "name", "executable", "namespace", "parameters", "remappings", "respawn",
-    "respawn_delay_s", "max_respawns", "exit_ends_launch", "env", "args",
+    "respawn_delay_s", "max_respawns", "exit_ends_launch", "env", "args", "when",
 }
 
 
@@ -55,6 +57,19 @@ class NodeSpec:
 class LaunchDescription:
     nodes: tuple[NodeSpec, ...]
     source: Path | None = None
+
+
+def _selected(raw: dict, arguments: dict[str, str], where: str) -> bool:
+    when = raw.get("when", {}) or {}
+    if not isinstance(when, dict):
+        raise LaunchFileError(f"{where}: 'when' must map launch arguments to values")
+    for key, wanted in when.items():
+        if key not in arguments:
+            raise LaunchFileError(f"{where}: 'when' names {key!r}, which is not among the arguments {sorted(arguments)}")
+        allowed = [str(w) for w in wanted] if isinstance(wanted, list) else [str(wanted)]
+        if arguments[key] not in allowed:
+            return False
+    return True
 
 
 def _node(raw: Any, index: int, base: Path) -> NodeSpec:
@@ -115,10 +130,21 @@ def _node(raw: Any, index: int, base: Path) -> NodeSpec:
     )
 
 
-def parse_launch(data: Any, base: Path) -> LaunchDescription:
+def parse_launch(data: Any, base: Path, overrides: dict[str, str] | None = None) -> LaunchDescription:
     if not isinstance(data, dict) or not isinstance(data.get("nodes"), list) or not data["nodes"]:
         raise LaunchFileError("a launch file needs a non-empty 'nodes' list")
-    nodes = tuple(_node(raw, i, base) for i, raw in enumerate(data["nodes"]))
+    defaults = data.get("arguments", {}) or {}
+    if not isinstance(defaults, dict):
+        raise LaunchFileError("'arguments' must map argument names to default values")
+    arguments = {str(k): str(v) for k, v in defaults.items()}
+    unknown = sorted(set(overrides or {}) - set(arguments))
+    if unknown:
+        raise LaunchFileError(f"unknown launch arguments {unknown}; this file takes {sorted(arguments)}")
+    arguments.update(overrides or {})
+    nodes = tuple(_node(raw, i, base) for i, raw in enumerate(data["nodes"])
+                  if _selected(raw if isinstance(raw, dict) else {}, arguments, f"nodes[{i}]"))
+    if not nodes:
+        raise LaunchFileError(f"no node is selected by the arguments {arguments}")
     names = [n.namespace + "/" + n.name for n in nodes]
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
@@ -126,7 +152,7 @@ def parse_launch(data: Any, base: Path) -> LaunchDescription:
     return LaunchDescription(nodes=nodes)
 
 
-def load_launch_file(path: str | Path) -> LaunchDescription:
+def load_launch_file(path: str | Path, overrides: dict[str, str] | None = None) -> LaunchDescription:
     path = Path(path)
     if not path.is_file():
         raise LaunchFileError(f"launch file {path} does not exist")
@@ -134,5 +160,5 @@ def load_launch_file(path: str | Path) -> LaunchDescription:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
         raise LaunchFileError(f"launch file {path} is not valid YAML: {exc}") from exc
-    desc = parse_launch(data, path.parent.resolve())
+    desc = parse_launch(data, path.parent.resolve(), overrides)
     return LaunchDescription(nodes=desc.nodes, source=path.resolve())

@@ -70,6 +70,10 @@ class Twin:
         return TwinState(float(d.time), d.qpos[self._arm_q].copy(), d.qvel[self._arm_v].copy(),
                          d.qpos[self._hand_q].copy(), d.qvel[self._hand_v].copy(), pose)
 
+    def hand_torques(self) -> np.ndarray:
+        """The hand servos' torques (N m), in the hand group's order."""
+        return self.data.actuator_force[self._hand_u].copy()
+
     @property
     def real_time_factor(self) -> float:
         """Simulated seconds per wall-clock second of stepping so far."""

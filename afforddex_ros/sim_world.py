@@ -1,0 +1,177 @@
+"""Node `sim_world`: the MuJoCo twin behind the mock drivers' interfaces, in real time.
+
+Subscribes  trajectory_msgs/JointTrajectory on /joint_trajectory_controller/joint_trajectory
+            sensor_msgs/JointState on cmd_leap (LEAP convention)
+Publishes   /joint_states (Gen3), /joint_trajectory_controller/status, /leap_hand/joint_states
+            (model convention), /afforddex/object_pose (geometry_msgs/PoseStamped)
+Services    leap_position, leap_velocity, leap_effort, leap_pos_vel, leap_pos_vel_eff
+The arm follows accepted trajectories exactly as the mock Gen3 validates them; the hand's
+position servos track cmd_leap under LEAP's torque limit; the object is simulated.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
+
+from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.control.trajectory import PlannedTrajectory, TrajectoryRejected, plan_trajectory
+from afforddex_core.geometry.rotations import rpy_to_matrix, transform
+from afforddex_core.robots.gen3 import GEN3_HOME
+from afforddex_core.robots.leap_hand import LEAP_EFFORT, driver_to_model, model_to_driver
+from afforddex_core.sim.objects import SimObject
+from afforddex_core.sim.twin import Twin
+from afforddex_core.sim.twin_scene import TwinScene
+from afforddex_msgs.msg import TrajectoryControllerStatus
+from afforddex_msgs.srv import LeapEffort, LeapPosition, LeapPosVel, LeapPosVelEff, LeapVelocity
+from afforddex_ros.conversions import time_to_s, trajectory_from_msg
+from afforddex_ros.node_main import run_node
+from afforddex_ros.params import declare, float_list
+
+STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_MAX_CATCH_UP_S = 0.1  # never simulate more than this in one tick (a stalled process resumes, not races)
+
+
+class SimWorld(Node):
+    def __init__(self) -> None:
+        super().__init__("sim_world")
+        rate = declare(self, "rate_hz", 100.0, "Control and publish rate (Hz)", low=10.0, high=500.0)
+        base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0], "Arm base in the world: x y z roll pitch yaw")
+        kind = declare(self, "object_kind", "cylinder", "cylinder | box | mug | none")
+        size = declare(self, "object_size", [0.04, 0.08], "cylinder/mug: radius, half height; box: half extents (m)")
+        xy = declare(self, "object_xy", [0.0, 0.0], "Object position on the table (m)")
+        mass = declare(self, "object_mass", 0.15, "Object mass (kg)", low=0.001, high=5.0)
+        initial = declare(self, "initial_positions", float_list(GEN3_HOME), "Arm start joints (rad)")
+        self.current_limit = declare(self, "current_limit_ma", 350.0, "LEAP current at full torque (mA), for effort",
+                                     low=0.0, high=2000.0)
+        obj = None if kind == "none" else SimObject(kind, tuple(size), tuple(xy), mass=mass)
+        arm = ArmModel(base=transform(rpy_to_matrix(base[3:]), base[:3]))
+        self.twin = Twin(TwinScene(obj, arm), np.asarray(initial, dtype=float))
+        self.group = arm.arm
+        self.hand_group = arm.hand
+        self.hand_target = np.zeros(len(self.hand_group))
+        self.active: PlannedTrajectory | None = None
+        self.active_start = 0.0
+        self.hold = np.asarray(initial, dtype=float)
+        self.started_wall = time.monotonic()
+        self._last_report = 0.0
+        self.state_pub = self.create_publisher(JointState, "/joint_states", 10)
+        self.hand_pub = self.create_publisher(JointState, "/leap_hand/joint_states", 10)
+        self.status_pub = self.create_publisher(TrajectoryControllerStatus, "/joint_trajectory_controller/status",
+                                                STATUS_QOS)
+        self.object_pub = self.create_publisher(PoseStamped, "/afforddex/object_pose", 10)
+        self.create_subscription(JointTrajectoryMsg, "/joint_trajectory_controller/joint_trajectory",
+                                 self.on_trajectory, 10)
+        self.create_subscription(JointState, "cmd_leap", self.on_cmd_leap, 10)
+        for srv, name in ((LeapPosition, "leap_position"), (LeapVelocity, "leap_velocity"), (LeapEffort, "leap_effort"),
+                          (LeapPosVel, "leap_pos_vel"), (LeapPosVelEff, "leap_pos_vel_eff")):
+            self.create_service(srv, name, self.on_leap_read)
+        self.create_timer(1.0 / rate, self.on_tick)
+        self._publish_status(TrajectoryControllerStatus.IDLE, "waiting for a trajectory")
+        self.get_logger().info(f"sim_world ready: MuJoCo twin with {kind} object at {list(xy)}, {rate:.0f} Hz")
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # ---- commands -----------------------------------------------------------------------------
+    def on_trajectory(self, msg: JointTrajectoryMsg) -> None:
+        state = self.twin.state()
+        try:
+            planned = plan_trajectory(trajectory_from_msg(msg), self.group, state.arm_q, state.arm_qd)
+        except (TrajectoryRejected, ValueError) as exc:
+            self.get_logger().error(f"trajectory rejected: {exc}")
+            self._publish_status(TrajectoryControllerStatus.REJECTED, str(exc))
+            return
+        preempted = self.active is not None
+        stamp = time_to_s(msg.header.stamp)
+        self.active, self.active_start = planned, stamp if stamp > 0.0 else self._now()
+        note = "preempted the running trajectory" if preempted else "accepted"
+        self.get_logger().info(f"trajectory {note}: {len(msg.points)} points over {planned.duration:.3f} s")
+        self._publish_status(TrajectoryControllerStatus.MOVING, note)
+
+    def on_cmd_leap(self, msg: JointState) -> None:
+        values = np.asarray(msg.position, dtype=float)
+        if values.shape != (16,) or not np.all(np.isfinite(values)):
+            self.get_logger().error(f"cmd_leap: expected 16 finite positions in motor order, got {values.size}; ignored")
+            return
+        self.hand_target = np.clip(driver_to_model(values), self.hand_group.lower, self.hand_group.upper)
+
+    # ---- the loop -----------------------------------------------------------------------------
+    def on_tick(self) -> None:
+        now = self._now()
+        target = self.hold
+        if self.active is not None:
+            t = now - self.active_start
+            if t >= 0.0:
+                target, _ = self.active.sample(t)
+                if t >= self.active.duration:
+                    self.hold = self.active.final_positions
+                    self.active = None
+                    self._publish_status(TrajectoryControllerStatus.DONE, "reached the final point")
+        self.twin.set_targets(target, self.hand_target)
+        behind = (time.monotonic() - self.started_wall) - self.twin.data.time
+        if behind > 0:
+            self.twin.step(min(behind, _MAX_CATCH_UP_S))
+        if behind > _MAX_CATCH_UP_S:  # drop the backlog instead of racing
+            self.started_wall += behind - _MAX_CATCH_UP_S
+        self._publish_states()
+        if self.twin.data.time - self._last_report >= 10.0:
+            self._last_report = self.twin.data.time
+            self.get_logger().info(f"simulated {self.twin.data.time:.0f} s; stepping runs at "
+                                   f"{self.twin.real_time_factor:.1f}x real time")
+
+    def _publish_states(self) -> None:
+        state = self.twin.state()
+        stamp = self.get_clock().now().to_msg()
+        arm = JointState(name=list(self.group.names), position=float_list(state.arm_q), velocity=float_list(state.arm_qd))
+        arm.header.stamp = stamp
+        self.state_pub.publish(arm)
+        hand = JointState(name=list(self.hand_group.names), position=float_list(state.hand_q),
+                          velocity=float_list(state.hand_qd), effort=float_list(self._effort()))
+        hand.header.stamp = stamp
+        self.hand_pub.publish(hand)
+        if state.object_pose is not None:
+            pose = PoseStamped()
+            pose.header.stamp, pose.header.frame_id = stamp, "world"
+            p, q = state.object_pose[:3], state.object_pose[3:]
+            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (float(v) for v in p)
+            o = pose.pose.orientation
+            o.w, o.x, o.y, o.z = (float(v) for v in q)
+            self.object_pub.publish(pose)
+
+    def _effort(self) -> np.ndarray:
+        """Servo current (mA) from the simulated actuator torque."""
+        return self.current_limit * self.twin.hand_torques() / LEAP_EFFORT
+
+    def on_leap_read(self, _req, res):
+        state = self.twin.state()
+        if hasattr(res, "position"):
+            res.position = float_list(model_to_driver(state.hand_q))
+        if hasattr(res, "velocity"):
+            res.velocity = float_list(state.hand_qd)
+        if hasattr(res, "effort"):
+            res.effort = float_list(self._effort())
+        return res
+
+    def _publish_status(self, state: int, reason: str) -> None:
+        msg = TrajectoryControllerStatus(state=state, reason=reason, joint_names=list(self.group.names))
+        msg.header.stamp = self.get_clock().now().to_msg()
+        arm = self.twin.state().arm_q
+        msg.actual_positions = float_list(arm)
+        if self.active is not None:
+            msg.desired_positions = float_list(self.active.final_positions)
+            msg.duration = self.active.duration
+            msg.elapsed = max(0.0, self._now() - self.active_start)
+        else:
+            msg.desired_positions = float_list(arm)
+        self.status_pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(SimWorld, args)
