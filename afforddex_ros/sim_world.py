@@ -4,6 +4,8 @@ Subscribes  trajectory_msgs/JointTrajectory on /joint_trajectory_controller/join
             sensor_msgs/JointState on cmd_leap (LEAP convention)
 Publishes   /joint_states (Gen3), /joint_trajectory_controller/status, /leap_hand/joint_states
             (model convention), /afforddex/object_pose (geometry_msgs/PoseStamped)
+            /camera/depth/image_raw (32FC1), /camera/depth/camera_info, /camera/depth/pose (PoseStamped,
+            world_from_optical) when depth_rate_hz > 0: the wrist camera, for cloud_fusion
 Services    leap_position, leap_velocity, leap_effort, leap_pos_vel, leap_pos_vel_eff
 The arm follows accepted trajectories exactly as the mock Gen3 validates them; the hand's
 position servos track cmd_leap under LEAP's torque limit; the object is simulated.
@@ -17,12 +19,14 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import CameraInfo, Image, JointState
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from afforddex_core.arm.arm_model import ArmModel
 from afforddex_core.control.trajectory import PlannedTrajectory, TrajectoryRejected, plan_trajectory
 from afforddex_core.geometry.rotations import rpy_to_matrix, transform
+from afforddex_core.perception.camera import Intrinsics
+from afforddex_core.perception.ros_formats import matrix_to_pose
 from afforddex_core.robots.gen3 import GEN3_HOME
 from afforddex_core.robots.leap_hand import LEAP_EFFORT, driver_to_model, model_to_driver
 from afforddex_core.sim.objects import SimObject
@@ -50,9 +54,20 @@ class SimWorld(Node):
         initial = declare(self, "initial_positions", float_list(GEN3_HOME), "Arm start joints (rad)")
         self.current_limit = declare(self, "current_limit_ma", 350.0, "LEAP current at full torque (mA), for effort",
                                      low=0.0, high=2000.0)
+        depth_rate = declare(self, "depth_rate_hz", 0.0, "Wrist depth frames per second (0 = off)", low=0.0, high=30.0)
         obj = None if kind == "none" else SimObject(kind, tuple(size), tuple(xy), mass=mass)
         arm = ArmModel(base=transform(rpy_to_matrix(base[3:]), base[:3]))
-        self.twin = Twin(TwinScene(obj, arm), np.asarray(initial, dtype=float))
+        intrinsics = Intrinsics.default() if depth_rate > 0 else None
+        self.twin = Twin(TwinScene(obj, arm, wrist_camera=intrinsics), np.asarray(initial, dtype=float))
+        self.camera = None
+        if depth_rate > 0:
+            from afforddex_core.sim.wrist_camera import WristDepthCamera
+
+            self.camera = WristDepthCamera(self.twin, intrinsics)
+            self.depth_pub = self.create_publisher(Image, "/camera/depth/image_raw", 5)
+            self.info_pub = self.create_publisher(CameraInfo, "/camera/depth/camera_info", 5)
+            self.pose_pub = self.create_publisher(PoseStamped, "/camera/depth/pose", 5)
+            self.create_timer(1.0 / depth_rate, self.on_depth)
         self.group = arm.arm
         self.hand_group = arm.hand
         self.hand_target = np.zeros(len(self.hand_group))
@@ -144,6 +159,28 @@ class SimWorld(Node):
             o = pose.pose.orientation
             o.w, o.x, o.y, o.z = (float(v) for v in q)
             self.object_pub.publish(pose)
+
+    def on_depth(self) -> None:
+        """A wrist depth frame (32FC1, metres), its CameraInfo and the camera's world pose, one stamp."""
+        frame = self.camera.render()
+        stamp = self.get_clock().now().to_msg()
+        k = frame.intrinsics
+        image = Image(height=k.height, width=k.width, encoding="32FC1", is_bigendian=0, step=4 * k.width,
+                      data=frame.depth.astype("<f4").tobytes())
+        image.header.stamp, image.header.frame_id = stamp, "camera_depth_optical_frame"
+        info = CameraInfo(height=k.height, width=k.width, distortion_model="plumb_bob", d=[0.0] * 5,
+                          k=[k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0],
+                          p=[k.fx, 0.0, k.cx, 0.0, 0.0, k.fy, k.cy, 0.0, 0.0, 0.0, 1.0, 0.0])
+        info.header = image.header
+        pose = PoseStamped()
+        pose.header.stamp, pose.header.frame_id = stamp, "world"
+        (x, y, z), (qx, qy, qz, qw) = matrix_to_pose(frame.pose)
+        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = x, y, z
+        o = pose.pose.orientation
+        o.x, o.y, o.z, o.w = qx, qy, qz, qw
+        self.depth_pub.publish(image)
+        self.info_pub.publish(info)
+        self.pose_pub.publish(pose)
 
     def _effort(self) -> np.ndarray:
         """Servo current (mA) from the simulated actuator torque."""

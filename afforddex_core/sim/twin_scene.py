@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 
 from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.perception.camera import Intrinsics
 from afforddex_core.robots.gen3 import GEN3
 from afforddex_core.robots.leap_hand import LEAP_EFFORT
 from afforddex_core.robots.mjcf import to_mjcf
@@ -25,6 +26,7 @@ class TwinScene:
     obj: SimObject | None = field(default_factory=lambda: SimObject("cylinder", (0.035, 0.06)))
     arm: ArmModel = field(default_factory=ArmModel)
     shelf: bool = True
+    wrist_camera: Intrinsics | None = None  # add the Gen3's wrist depth camera (see wrist_camera.py)
 
     def build(self) -> mujoco.MjModel:
         return self.spec().compile()
@@ -37,7 +39,6 @@ class TwinScene:
         spec.option.impratio = 10.0  # stiff friction: grasped objects do not creep
         base = spec.body(GEN3.root)
         base.pos = self.arm.base[:3, 3]
-        arm_links = {link.name for link in GEN3.links}
         for body in spec.bodies:
             if body.name and body.name != "world":
                 body.gravcomp = 1.0
@@ -71,7 +72,12 @@ class TwinScene:
         world.add_light(pos=[0.0, 0.0, 1.5], dir=[0.0, 0.0, -1.0])
         if self.obj is not None:
             self.obj.add_to(spec)
-        _ = arm_links
+        if self.wrist_camera is not None:
+            from afforddex_core.sim.wrist_camera import add_wrist_camera
+
+            add_wrist_camera(spec, self.wrist_camera)
+            spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, self.wrist_camera.width)
+            spec.visual.global_.offheight = max(spec.visual.global_.offheight, self.wrist_camera.height)
         return spec
 
 
