@@ -18,6 +18,7 @@ from afforddex_core.arm.collision import CollisionWorld
 from afforddex_core.arm.ik import GraspIk
 from afforddex_core.arm.timing import TimedPath, time_parameterize
 from afforddex_core.geometry.rotations import transform
+from afforddex_core.robots.leap_hand import LEAP_RIGHT
 
 PHASES: tuple[str, ...] = ("approach", "pregrasp", "grasp", "squeeze", "lift")
 _CONTACT_PHASES = frozenset({"grasp", "squeeze", "lift"})
@@ -222,8 +223,7 @@ class GraspPlanner:
                                  min_duration=minimum)
 
     def _check(self, motion: GraspMotion, world: CollisionWorld) -> None:
-        hand_links = {link.name for link in self.arm.description.links} - {
-            link.name for link in self.arm.description.links if link.name in _arm_link_names()}
+        hand_links = frozenset(link.name for link in LEAP_RIGHT.links)
         n_arm = len(self.arm.arm)
         for seg in motion.segments:
             q = seg.path.positions
@@ -241,9 +241,3 @@ class GraspPlanner:
                                     ) / max(seg.path.duration, 1e-9)
                         raise PlanError(f"collision in the {seg.phase} segment at {100 * progress:.0f}%: link "
                                         f"'{hit.link}' hits the {hit.other}", seg.phase, hit.link)
-
-
-def _arm_link_names() -> set[str]:
-    from afforddex_core.robots.gen3 import GEN3
-
-    return {link.name for link in GEN3.links}

@@ -44,8 +44,8 @@ class TwinScene:
                 body.gravcomp = 1.0
         for joint in spec.joints:
             is_arm = any(joint.name == j.name for j in GEN3.joints)
-            joint.damping = [ARM_DAMPING if is_arm else HAND_DAMPING, 0.0, 0.0] if _vector_damping(joint) else (
-                ARM_DAMPING if is_arm else HAND_DAMPING)
+            damping = ARM_DAMPING if is_arm else HAND_DAMPING
+            joint.damping = [damping, 0.0, 0.0] if np.ndim(joint.damping) else damping  # a 3-vector in mujoco 4
             joint.armature = 0.05 if is_arm else 0.001
         for geom in spec.geoms:  # the robot's geoms; the hand's are rubber-padded
             geom.condim = 4
@@ -79,7 +79,3 @@ class TwinScene:
             spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, self.wrist_camera.width)
             spec.visual.global_.offheight = max(spec.visual.global_.offheight, self.wrist_camera.height)
         return spec
-
-
-def _vector_damping(joint) -> bool:
-    return isinstance(joint.damping, np.ndarray) and joint.damping.shape == (3,)
