@@ -23,7 +23,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from afforddex_core.arm.arm_model import ArmModel
 from afforddex_core.arm.collision import CollisionWorld, Table
-from afforddex_core.arm.grasp_plan import GraspMotion, GraspPlanner, PlanError, PlanOptions
+from afforddex_core.arm.grasp_plan import PHASES, GraspMotion, GraspPlanner, PlanError, PlanOptions
 from afforddex_core.arm.monitor import ExecutionMonitor, MonitorConfig
 from afforddex_core.geometry.rotations import rpy_to_matrix, transform
 from afforddex_core.robots.leap_hand import model_to_driver
@@ -148,8 +148,14 @@ class GraspDispatch(Node):
         monitor = ExecutionMonitor(motion, start_wall, self.monitor_config)
         period = 1.0 / self.rate
         last_phase = ""
+        last_tick = self._now()
         while True:
             now = self._now()
+            if now - last_tick > 5 * period:  # this process was not scheduled for a while: let the states that
+                last_tick = now              # queued meanwhile arrive before judging the drivers silent
+                time.sleep(2 * period)
+                continue
+            last_tick = now
             if handle.is_cancel_requested:  # on_cancel has stopped the arm already
                 handle.canceled()
                 return ExecuteGrasp.Result(success=False, message=f"canceled in the {last_phase or 'approach'} phase",
@@ -170,8 +176,9 @@ class GraspDispatch(Node):
             command.header.stamp = self.get_clock().now().to_msg()
             self.hand_pub.publish(command)
             if verdict.phase != last_phase or int(verdict.progress * 20) != int(feedback.progress * 20):
-                feedback.phase, feedback.progress = verdict.phase, verdict.progress
-                handle.publish_feedback(feedback)
+                for phase in self._phases_between(last_phase, verdict.phase):  # a stalled loop skips none
+                    feedback.phase, feedback.progress = phase, verdict.progress
+                    handle.publish_feedback(feedback)
                 last_phase = verdict.phase
             if verdict.status == "done":
                 break
@@ -181,6 +188,14 @@ class GraspDispatch(Node):
         handle.succeed()
         return ExecuteGrasp.Result(success=True, message=f"grasp executed; {note}", lifted=lifted,
                                    max_tracking_error=monitor.max_tracking_error)
+
+    @staticmethod
+    def _phases_between(last: str, now: str) -> list[str]:
+        """The phases after `last` up to `now`, in the motion's order (just `now` when not later)."""
+        order = list(PHASES) + ["done"]
+        if last not in order or now not in order or order.index(now) <= order.index(last):
+            return [now]
+        return order[order.index(last) + 1: order.index(now) + 1]
 
     def _plan(self, goal) -> tuple[GraspMotion, float | None]:
         target = goal_from_msg(goal.grasp, self.world_frame)
@@ -240,6 +255,7 @@ class GraspDispatch(Node):
         age = max(0.0, self._now() - stamp)
         q_stop = np.clip(q + v * (age + 0.5 * stop_s), self.arm.arm.lower, self.arm.arm.upper)
         msg = JointTrajectory(joint_names=list(self.arm.arm.names))
+        msg.header.stamp = self.get_clock().now().to_msg()  # start now (and it tells when the stop was sent)
         msg.points.append(JointTrajectoryPoint(positions=float_list(q_stop), velocities=[0.0] * len(q),
                                                time_from_start=s_to_duration(stop_s)))
         self._publish_arm(msg)

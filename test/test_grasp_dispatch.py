@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import signal
 import threading
 import time
@@ -37,7 +38,13 @@ class GoalRun:
     """Sends one ExecuteGrasp goal from the probe and records feedback and the result."""
 
     def __init__(self, probe, goal: GraspGoal, lift: bool = True) -> None:
-        self.client = ActionClient(probe.node, ExecuteGrasp, ACTION)
+        # one client per probe, as a user keeps one: a fresh client's first request can go out before the
+        # server has matched its reply reader, and Fast DDS then drops the reply
+        self.client = getattr(probe, "execute_grasp_client", None)
+        if self.client is None:
+            self.client = probe.execute_grasp_client = ActionClient(probe.node, ExecuteGrasp, ACTION)
+            assert self.client.wait_for_server(timeout_sec=60), "no ExecuteGrasp server"
+            time.sleep(1.0)  # let the remaining endpoints match
         assert self.client.wait_for_server(timeout_sec=60), "no ExecuteGrasp server"
         self.feedback: list[tuple[float, str, float]] = []
         self.done = threading.Event()
@@ -59,6 +66,12 @@ class GoalRun:
         assert self.done.wait(timeout), "no result"
         return self.result
 
+    def wait_moving(self, timeout: float = 60) -> None:
+        """Until the approach is 10 % done; a goal that ends first fails the test with its message."""
+        wait_for(lambda: self.done.is_set() or any(p == "approach" and pr > 0.1 for _, p, pr in self.feedback),
+                 timeout, "motion under way")
+        assert not self.done.is_set(), f"the goal ended before moving: {self.result.result.message}"
+
     def phases(self) -> list[str]:
         out: list[str] = []
         for _, phase, _ in self.feedback:
@@ -68,20 +81,24 @@ class GoalRun:
 
 
 @pytest.fixture
-def hardware(probe, launch):
+def hardware(request, probe, launch):
     # the probe listens to what the tests look at and no more: every 100 Hz topic costs it CPU
     probe.collect(JointState, "/joint_states")
     probe.collect(JointTrajectory, TRAJ)
     probe.collect(TrajectoryControllerStatus, STATUS, LATCHED)
     probe.collect(JointState, "/cmd_leap")
     arm = launch([driver("mock_gen3_driver")], name="arm")
-    launch([driver("mock_leap_driver"), driver("grasp_dispatch", **FAST)], name="hand_dispatch")
+    # the silence watchdog is what the kill test measures (the default 0.5 s); elsewhere it is relaxed so that a
+    # process stalled by this 2-core machine's scheduler is not taken for a dead driver
+    silence = 0.5 if "killing" in request.node.name else 2.0
+    dispatch = launch([driver("mock_leap_driver"), driver("grasp_dispatch", silence_timeout_s=silence, **FAST)],
+                      name="hand_dispatch")
     wait_for(lambda: probe.messages("/joint_states"), 60, "arm states")
-    return probe, arm
+    return probe, arm, dispatch
 
 
 def test_goal_runs_through_every_phase_and_succeeds(hardware):
-    probe, _ = hardware
+    probe, _, _ = hardware
     run = GoalRun(probe, reachable_goal())
     wrapped = run.wait(90)
     assert wrapped.result.success, wrapped.result.message
@@ -101,9 +118,9 @@ def test_goal_runs_through_every_phase_and_succeeds(hardware):
 def _cancel_once(probe) -> tuple[float, float]:
     """Start a goal, cancel it mid-approach; (dispatcher reaction + driver braking, end to end) in s."""
     run = GoalRun(probe, reachable_goal())
-    wait_for(lambda: any(p == "approach" and pr > 0.1 for _, p, pr in run.feedback), 60, "motion under way")
+    run.wait_moving()
     assert np.max(np.abs(probe.messages("/joint_states")[-1].velocity)) > 0.05, "the arm should be moving"
-    asked = time.monotonic()
+    asked, asked_ros = time.monotonic(), probe.now_s()
     cancel = run.handle.cancel_goal_async()
     wait_for(lambda: cancel.done(), 10, "cancel response")
     assert "canceled" in run.wait(10).result.message
@@ -115,11 +132,11 @@ def _cancel_once(probe) -> tuple[float, float]:
         return None
 
     t_stop = wait_for(stopped_at, 5, "the arm to stop")
-    hold = wait_for(lambda: [t for t, _ in probe.received[TRAJ] if t > asked], 5, "the stop trajectory")[0]
+    hold = wait_for(lambda: [m for t, m in probe.received[TRAJ] if t > asked], 5, "the stop trajectory")[0]
     statuses = [m for t, m in list(probe.received[STATUS]) if t > asked]
     preempt = next(m for m in statuses if "preempted" in m.reason)
     done = next(m for m in statuses if m.state == TrajectoryControllerStatus.DONE)
-    reaction = hold - asked  # the dispatcher: cancel request -> stop trajectory on the wire
+    reaction = time_to_s(hold.header.stamp) - asked_ros  # cancel request -> the dispatcher sends the stop
     braking = time_to_s(done.header.stamp) - time_to_s(preempt.header.stamp)  # the driver: stop received -> at rest
     print(f"cancel: stop sent after {1000 * reaction:.0f} ms, at rest {1000 * braking:.0f} ms after the driver got it; "
           f"end to end as seen by the test {1000 * (t_stop - asked):.0f} ms")
@@ -132,22 +149,26 @@ def _cancel_once(probe) -> tuple[float, float]:
 def test_cancel_stops_the_arm_within_200_ms(hardware):
     """Three cancels: the median stop time within 0.2 s; none beyond 1 s even when the 2-core test
     machine stalls a process for a few hundred milliseconds."""
-    probe, _ = hardware
+    probe, _, _ = hardware
     stops = [_cancel_once(probe) for _ in range(3)]
     assert float(np.median([s for s, _ in stops])) <= 0.2, stops
     assert max(e for _, e in stops) <= 1.0, stops
 
 
 def test_killing_the_arm_driver_aborts_within_1_s_and_nothing_more_is_sent(hardware):
-    probe, arm = hardware
+    probe, arm, dispatch = hardware
     run = GoalRun(probe, reachable_goal())
-    wait_for(lambda: any(p == "approach" and pr > 0.1 for _, p, pr in run.feedback), 60, "motion under way")
+    run.wait_moving()
+    killed_ros = probe.now_s()
     arm.proc.send_signal(signal.SIGKILL)
-    killed = time.monotonic()
     wrapped = run.wait(10)
-    took = time.monotonic() - killed
     aborted_at = probe.now_s()
     assert not wrapped.result.success and "arm driver is silent" in wrapped.result.message
+    # when the dispatcher aborted: the stamp of its log line (the result's trip to the test adds latency)
+    line = next(ln for ln in dispatch.output().splitlines() if "grasp aborted" in ln)
+    took = float(re.search(r"\[(\d+\.\d+)\]", line).group(1)) - killed_ros
+    print(f"kill: the dispatcher aborted {took:.2f} s after the kill; the result reached the test after "
+          f"{aborted_at - killed_ros:.2f} s")
     assert took <= 1.0, f"aborted {took:.2f} s after the kill"
     time.sleep(0.5)  # let anything still in flight arrive
     late = [m for m in probe.messages("/cmd_leap") if time_to_s(m.header.stamp) > aborted_at]
@@ -156,7 +177,7 @@ def test_killing_the_arm_driver_aborts_within_1_s_and_nothing_more_is_sent(hardw
 
 
 def test_unreachable_grasp_is_refused_before_any_motion(hardware):
-    probe, _ = hardware
+    probe, _, _ = hardware
     far = reachable_goal().world_from_palm.copy()
     far[:3, 3] = (1.5, 0.0, 0.3)
     run = GoalRun(probe, GraspGoal(far, CLOSE_TARGET, PRESHAPE))

@@ -45,7 +45,7 @@ def test_sim_world_lifts_the_object_through_grasp_dispatch(probe, launch, cylind
     probe.collect(PoseStamped, "/afforddex/object_pose")
     probe.collect(JointState, "/leap_hand/joint_states")
     launch([driver("sim_world", object_kind="cylinder", object_size=list(OBJECT.size)),
-            driver("grasp_dispatch")], name="twin")
+            driver("grasp_dispatch", silence_timeout_s=2.0)], name="twin")
     wait_for(lambda: probe.messages("/afforddex/object_pose") and probe.messages("/leap_hand/joint_states"), 60,
              "the twin's states")
     z0 = probe.messages("/afforddex/object_pose")[-1].pose.position.z
