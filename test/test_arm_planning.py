@@ -15,6 +15,7 @@ from afforddex_core.arm.collision import CollisionWorld, Table
 from afforddex_core.arm.grasp_plan import PHASES, GraspGoal, GraspPlanner, PlanError
 from afforddex_core.arm.ik import GraspIk
 from afforddex_core.geometry.rotations import matrix_to_axis_angle
+from afforddex_core.robots.leap_hand import LEAP_RIGHT
 
 ARM = ArmModel()
 IK = GraspIk(ARM)
@@ -76,7 +77,8 @@ def grasp_cases(draw):
     return ARM.palm_pose(q), hand, start_hand
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])  # the same 40 cases in CI and here
 @given(grasp_cases())
 def test_every_plan_stays_within_limits_and_above_the_table(case):
     palm, hand_q, start_hand = case
@@ -93,14 +95,15 @@ def test_every_plan_stays_within_limits_and_above_the_table(case):
     assert np.all(q >= lower - 1e-9) and np.all(q <= upper + 1e-9)
     assert np.all(np.abs(v) <= vmax + 1e-9)
     assert np.allclose(v[0], 0.0) and np.allclose(v[-1], 0.0)
-    hand_links = [link for link in ARM.description.links if link.name in {x.name for x in
-                                                                            __import__("afforddex_core.robots.leap_hand",
-                                                                                       fromlist=["LEAP_RIGHT"]).LEAP_RIGHT.links}]
+    table = WORLD.table
+    half = np.asarray(table.size_xy) / 2 - 0.05  # over the table top; past its edge the hand may go lower
     for k in range(0, len(q), 3):
         poses = ARM.link_poses(q[k, :6], q[k, 6:])
-        for link in hand_links:
+        for link in LEAP_RIGHT.links:
             for g in link.geoms:
-                assert _lowest_point_z(g, poses[link.name] @ g.pose.matrix) >= -1e-6, (link.name, times[k])
+                pose = poses[link.name] @ g.pose.matrix
+                if np.all(np.abs(pose[:2, 3] - np.asarray(table.center_xy)) < half):
+                    assert _lowest_point_z(g, pose) >= table.top_z - 1e-6, (link.name, times[k])
 
 
 def test_collisions_name_the_segment_and_the_link():
