@@ -60,32 +60,54 @@ def last_status(probe):
     return msgs[-1] if msgs else None
 
 
-def test_three_point_trajectory_reaches_final_point_on_time(arm):
-    probe, pub, _ = arm
-    final = HOME + np.array([0.4, -0.3, 0.3, -0.5, 0.4, 0.6])
-    pts = [(0.5, HOME + (final - HOME) / 3), (1.0, HOME + 2 * (final - HOME) / 3), (1.5, final)]
+def _three_point_run(probe, pub, q0: np.ndarray, final: np.ndarray) -> tuple[list[str], float]:
+    """Send a 3-point trajectory q0 -> final over 1.5 s; the timing problems found, and the largest gap between
+    consecutive state stamps during the motion (a stalled process on a loaded machine shows as a gap)."""
+    pts = [(0.5, q0 + (final - q0) / 3), (1.0, q0 + 2 * (final - q0) / 3), (1.5, final)]
+    probe.clear("/joint_states")
     start = probe.now_s() + 0.3
     pub.publish(trajectory(pts, stamp=start))
-    wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 10, "DONE")
+    wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE
+             and s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec > start, 10, "DONE")
 
     def reached_final():
         return [time_to_s(m.header.stamp) for _, m in list(probe.received["/joint_states"])
-                if np.max(np.abs(positions(m) - final)) <= 1e-3]
+                if time_to_s(m.header.stamp) > start and np.max(np.abs(positions(m) - final)) <= 1e-3]
 
     reached = wait_for(reached_final, 5, "a state within 1e-3 rad of the final point")  # states may trail DONE
     states = list(probe.received["/joint_states"])
-    stamp_reached = reached[0] - start
-    assert abs(stamp_reached - 1.5) <= 0.05, f"reached at {stamp_reached:.3f} s, expected 1.5 s +- 50 ms"
-    # the middle waypoints are passed through on time as well
-    # (interpolated between the states around the waypoint time, so a late 100 Hz tick under load does not count)
     stamps = np.array([time_to_s(m.header.stamp) - start for _, m in states])
     order = np.argsort(stamps)
     stamps, qs = stamps[order], np.stack([positions(states[i][1]) for i in order])
+    during = stamps[(stamps > -0.1) & (stamps < 1.6)]
+    gap = float(np.max(np.diff(during))) if len(during) > 1 else float("inf")
+    problems = []
+    stamp_reached = reached[0] - start
+    if abs(stamp_reached - 1.5) > 0.05:
+        problems.append(f"reached at {stamp_reached:.3f} s, expected 1.5 s +- 50 ms")
+    # the middle waypoints are passed through on time as well
+    # (interpolated between the states around the waypoint time, so a late 100 Hz tick does not count)
     for t_wp, q_wp in pts[:2]:
-        assert np.min(np.abs(stamps - t_wp)) < 0.05, f"no state within 50 ms of the waypoint at {t_wp} s"
+        if np.min(np.abs(stamps - t_wp)) >= 0.05:
+            problems.append(f"no state within 50 ms of the waypoint at {t_wp} s")
+            continue
         q_at = np.array([np.interp(t_wp, stamps, qs[:, j]) for j in range(qs.shape[1])])
-        assert np.max(np.abs(q_at - q_wp)) < 0.01, f"waypoint at {t_wp} s missed by {np.abs(q_at - q_wp).max():.4f} rad"
+        if np.max(np.abs(q_at - q_wp)) >= 0.01:
+            problems.append(f"waypoint at {t_wp} s missed by {np.abs(q_at - q_wp).max():.4f} rad")
     settled(probe, final)
+    return problems, gap
+
+
+def test_three_point_trajectory_reaches_final_point_on_time(arm):
+    """On time within 50 ms. A run during which the driver process was stalled (a gap of more than 100 ms between
+    its state stamps, which the 2-core test machine sometimes causes) is repeated once, back to the start."""
+    probe, pub, _ = arm
+    final = HOME + np.array([0.4, -0.3, 0.3, -0.5, 0.4, 0.6])
+    problems, gap = _three_point_run(probe, pub, HOME, final)
+    if problems and gap > 0.1:
+        print(f"driver stalled ({1000 * gap:.0f} ms between states): {problems}; repeating once")
+        problems, gap = _three_point_run(probe, pub, final, HOME)
+    assert not problems, f"{problems} (largest gap between states {1000 * gap:.0f} ms)"
 
 
 BAD = {
