@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import threading
 import time
+from dataclasses import replace
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
@@ -218,8 +219,7 @@ class GraspDispatch(Node):
         cloud = from_pointcloud2(cloud_msg, ["x", "y", "z"]) if cloud_msg is not None else None
         world = CollisionWorld(self.arm.description, self.table, cloud=cloud)
         lift = goal.lift_height if goal.lift_height > 0 else self.lift_default
-        planner = GraspPlanner(self.arm, self.planner.ik, PlanOptions(**{**self.planner.options.__dict__,
-                                                                         "lift_height": lift}))
+        planner = GraspPlanner(self.arm, self.planner.ik, replace(self.planner.options, lift_height=lift))
         motion = planner.plan(target, arm_q, hand_q, world, lift=goal.lift)
         obj_msg, obj_rx = self.object.get()
         z0 = obj_msg.pose.position.z if obj_msg is not None and now - obj_rx < 1.0 else None

@@ -40,7 +40,6 @@ SQUEEZE = PlanOptions().squeeze
 class ConstructedGrasp:
     obj: SimObject
     goal: GraspGoal
-    object_offset: tuple[float, float]  # object centre in the palm frame (x, y)
 
 
 @dataclass(frozen=True)
@@ -179,5 +178,5 @@ def construct_grasp(obj: SimObject) -> tuple[ConstructedGrasp, HoldResult] | Non
             grasp_q = contact_joints(obj, palm, target)
             result = hold_test(obj, palm, grasp_q)
             if result.held:
-                return ConstructedGrasp(obj, GraspGoal(palm, grasp_q, PRESHAPE), (0.0, 0.0)), result
+                return ConstructedGrasp(obj, GraspGoal(palm, grasp_q, PRESHAPE)), result
     return None
