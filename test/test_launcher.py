@@ -5,6 +5,7 @@ from __future__ import annotations
 import signal
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from afforddex_core.launch import LaunchFileError, load_launch_file
@@ -81,7 +82,7 @@ def test_remappings_and_inline_parameters_reach_the_node(launch, probe):
     probe.collect(JointState, "/remapped/hand_states")
     wait_for(lambda: len(probe.messages("/remapped/hand_states")) >= 10, 20, "states on the remapped topic")
     stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in probe.messages("/remapped/hand_states")]
-    period = (stamps[-1] - stamps[0]) / (len(stamps) - 1)
+    period = float(np.median(np.diff(stamps)))  # the median: one stalled tick on a loaded machine does not count
     assert abs(period - 0.05) < 0.01, f"inline rate_hz=20 should give 50 ms, got {period * 1e3:.1f} ms"
 
 

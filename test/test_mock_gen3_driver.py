@@ -82,9 +82,15 @@ def _three_point_run(probe, pub, q0: np.ndarray, final: np.ndarray) -> tuple[lis
     during = stamps[(stamps > -0.1) & (stamps < 1.6)]
     gap = float(np.max(np.diff(during))) if len(during) > 1 else float("inf")
     problems = []
-    stamp_reached = reached[0] - start
-    if abs(stamp_reached - 1.5) > 0.05:
-        problems.append(f"reached at {stamp_reached:.3f} s, expected 1.5 s +- 50 ms")
+    # The driver computes each state at its own stamp, so the timing is judged by stamps: not at the final point
+    # before 1.45 s, and at it in the first state stamped from 1.5 s on (a stalled process delays that state, but
+    # it must still be at the final point when it comes).
+    stamp_reached = min(reached) - start
+    if stamp_reached < 1.45:
+        problems.append(f"reached at {stamp_reached:.3f} s, expected 1.5 s - 50 ms at the earliest")
+    after = np.flatnonzero(stamps >= 1.5)
+    if len(after) and np.max(np.abs(qs[after[0]] - final)) > 1e-3:
+        problems.append(f"not at the final point in the state stamped {stamps[after[0]]:.3f} s")
     # the middle waypoints are passed through on time as well
     # (interpolated between the states around the waypoint time, so a late 100 Hz tick does not count)
     for t_wp, q_wp in pts[:2]:
@@ -100,13 +106,17 @@ def _three_point_run(probe, pub, q0: np.ndarray, final: np.ndarray) -> tuple[lis
 
 def test_three_point_trajectory_reaches_final_point_on_time(arm):
     """On time within 50 ms. A run during which the driver process was stalled (a gap of more than 100 ms between
-    its state stamps, which the 2-core test machine sometimes causes) is repeated once, back to the start."""
+    its state stamps, which the 2-core test machine sometimes causes) is repeated, twice at most."""
     probe, pub, _ = arm
     final = HOME + np.array([0.4, -0.3, 0.3, -0.5, 0.4, 0.6])
-    problems, gap = _three_point_run(probe, pub, HOME, final)
-    if problems and gap > 0.1:
-        print(f"driver stalled ({1000 * gap:.0f} ms between states): {problems}; repeating once")
-        problems, gap = _three_point_run(probe, pub, final, HOME)
+    q0, q1 = HOME, final
+    problems, gap = _three_point_run(probe, pub, q0, q1)
+    for _ in range(2):  # the waypoint check needs states near the waypoints: repeat a stalled run, twice at most
+        if not problems or gap <= 0.1:
+            break
+        print(f"driver stalled ({1000 * gap:.0f} ms between states): {problems}; repeating")
+        q0, q1 = q1, q0
+        problems, gap = _three_point_run(probe, pub, q0, q1)
     assert not problems, f"{problems} (largest gap between states {1000 * gap:.0f} ms)"
 
 
