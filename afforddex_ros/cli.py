@@ -9,10 +9,12 @@ from pathlib import Path
 import typer
 
 from afforddex_core import __version__
+from afforddex_ros.cli_data import data_app
 from afforddex_ros.cli_eval import eval_app
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="AffordDex: language-guided dexterous grasping.")
 app.add_typer(eval_app, name="eval")
+app.add_typer(data_app, name="data")
 
 
 @app.command()

@@ -227,9 +227,11 @@ class HandModel:
 
     @staticmethod
     def _apply(transforms: torch.Tensor, link: torch.Tensor, local: torch.Tensor, rotate_only: bool = False):
-        t = transforms[:, link]  # (B, P, 4, 4)
-        out = (t[..., :3, :3] @ local[None, :, :, None]).squeeze(-1)
-        return out if rotate_only else out + t[..., :3, 3]
+        b, n_links = transforms.shape[:2]
+        rows = transforms[:, :, :3, :].reshape(b, n_links, 12)
+        t = rows.index_select(1, link).view(b, -1, 3, 4)  # (B, P, 3, 4); index_select backpropagates cheaply
+        out = (t[..., :3] * local[None, :, None, :]).sum(-1)  # elementwise: far faster than P tiny matmuls
+        return out if rotate_only else out + t[..., 3]
 
     def surface_points(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(points (B, P, 3), normals (B, P, 3), link ids (P,)) on the hand surface, world frame."""

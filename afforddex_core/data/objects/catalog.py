@@ -44,7 +44,7 @@ def category(name: str, parts: tuple[str, ...], support: str = "table", **ranges
 
 def _centred(pieces: list[Piece]) -> list[Piece]:
     """Move the pieces so the lowest point is on z = 0 and the bounding box is centred in x, y."""
-    meshes = [p.trimesh(sections=16) for p in pieces]
+    meshes = [p.trimesh() for p in pieces]
     lo = np.min([m.bounds[0] for m in meshes], axis=0)
     hi = np.max([m.bounds[1] for m in meshes], axis=0)
     shift = np.eye(4)

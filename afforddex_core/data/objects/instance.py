@@ -9,7 +9,7 @@ import numpy as np
 import torch
 import trimesh
 
-from afforddex_core.data.objects.pieces import Piece, pieces_sdf
+from afforddex_core.data.objects.pieces import Piece, PiecesSdf, pieces_sdf
 
 DENSITY = 500.0  # kg/m^3: daily objects are hollow or light; gives 50-400 g for these sizes
 MASS_RANGE = (0.03, 0.4)
@@ -50,7 +50,13 @@ class ObjectInstance:
     # ----- geometry -----
     def sdf(self, points: torch.Tensor, part: str | None = None) -> torch.Tensor:
         """Signed distance to the object (or to one part's pieces); differentiable in the points."""
-        return pieces_sdf(list(self.pieces) if part is None else self.part_pieces(part), points)
+        if part not in self._sdfs:
+            self._sdfs[part] = PiecesSdf(list(self.pieces) if part is None else self.part_pieces(part))
+        return self._sdfs[part](points)
+
+    @cached_property
+    def _sdfs(self) -> dict[str | None, PiecesSdf]:
+        return {}
 
     @cached_property
     def labelled_mesh(self) -> LabelledMesh:

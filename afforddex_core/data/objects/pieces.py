@@ -127,16 +127,34 @@ def arc(part: str, centre, radius: float, tube: float, start: float, stop: float
     return [capsule(part, pts[i], pts[i + 1], tube) for i in range(segments)]
 
 
+class PiecesSdf:
+    """The union's signed distance, vectorised over the pieces of each kind (build once, query often)."""
+
+    def __init__(self, pieces: list[Piece], dtype: torch.dtype = torch.float32) -> None:
+        if not pieces:
+            raise ValueError("no pieces")
+        self.dtype = dtype
+        self.groups = []
+        for kind in sorted({p.kind for p in pieces}):
+            mine = [p for p in pieces if p.kind == kind]
+            inv = torch.tensor(np.stack([np.linalg.inv(p.matrix) for p in mine]), dtype=dtype)
+            size = torch.tensor([p.size for p in mine], dtype=dtype)  # (P, s)
+            self.groups.append((kind, inv, size))
+
+    def __call__(self, points: torch.Tensor) -> torch.Tensor:
+        flat = points.reshape(-1, 3)
+        out = None
+        for kind, inv, size in self.groups:
+            inv, size = inv.to(flat.dtype), size.to(flat.dtype)
+            local = torch.einsum("pij,nj->pni", inv[:, :3, :3], flat) + inv[:, None, :3, 3]  # (P, N, 3)
+            # boxes broadcast half extents (P, 1, 3); round kinds index size[0], size[1] as (P, 1) each
+            args = size[:, None, :] if kind == "box" else size.T[..., None]
+            d = primitive_sdf(kind, local, args)
+            d = d.min(dim=0).values
+            out = d if out is None else torch.minimum(out, d)
+        return out.reshape(points.shape[:-1])
+
+
 def pieces_sdf(pieces: list[Piece], points: torch.Tensor) -> torch.Tensor:
     """Signed distance (...,) of points (..., 3) to the union of pieces (min over pieces)."""
-    flat = points.reshape(-1, 3)
-    out = None
-    for p in pieces:
-        inv = torch.as_tensor(np.linalg.inv(p.matrix), dtype=flat.dtype, device=flat.device)
-        local = flat @ inv[:3, :3].T + inv[:3, 3]
-        size = torch.as_tensor(p.size, dtype=flat.dtype, device=flat.device)
-        d = primitive_sdf(p.kind, local, size)
-        out = d if out is None else torch.minimum(out, d)
-    if out is None:
-        raise ValueError("no pieces")
-    return out.reshape(points.shape[:-1])
+    return PiecesSdf(pieces, points.dtype)(points)

@@ -1,0 +1,97 @@
+"""The MuJoCo test of a synthesised grasp, as DexGraspNet runs it: the hand fixed in space, its joints
+driven a little past the grasp (the squeeze), the object free, gravity along each of the six axis
+directions in turn from the same start; held if the object moved less than 2 cm in 0.3 s (the platform notes: a
+shorter protocol gives the verdicts of a longer one)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from afforddex_core.data.objects.instance import ObjectInstance
+from afforddex_core.geometry.rotations import matrix_to_quat
+from afforddex_core.hand.config import HandConfig
+from afforddex_core.robots.mjcf import to_mjcf
+from afforddex_core.robots.registry import get_robot
+from afforddex_core.sim.twin_scene import HAND_DAMPING, HAND_FRICTION, HAND_KP, TIMESTEP
+
+GRAVITY_DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
+HOLD_SECONDS, MAX_SHIFT = 0.3, 0.02
+OBJECT_FRICTION = 1.0
+_GEOM = {"box": mujoco.mjtGeom.mjGEOM_BOX, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+         "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE, "sphere": mujoco.mjtGeom.mjGEOM_SPHERE}
+
+
+@dataclass(frozen=True)
+class HoldVerdict:
+    held: np.ndarray  # (6,) bool per gravity direction
+    shift: np.ndarray  # (6,) m the object moved
+
+    @property
+    def count(self) -> int:
+        return int(self.held.sum())
+
+
+class HoldTester:
+    """One compiled model per (hand, object); `test` runs the six directions for one grasp."""
+
+    def __init__(self, cfg: HandConfig, obj: ObjectInstance) -> None:
+        kind, value = next(iter(cfg.model.items()))
+        if kind != "builtin":
+            raise ValueError("the hold test needs a built-in hand model (MJCF with primitives)")
+        desc = get_robot(value)
+        spec = mujoco.MjSpec.from_string(to_mjcf(desc, actuators=False))
+        spec.option.timestep = TIMESTEP
+        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        spec.option.impratio = 10.0
+        spec.option.gravity = [0.0, 0.0, 0.0]
+        spec.body(cfg.root_link).mocap = True
+        for body in spec.bodies:
+            if body.name and body.name != "world":
+                body.gravcomp = 1.0
+        for joint in spec.joints:
+            joint.damping = [HAND_DAMPING, 0.0, 0.0] if np.ndim(joint.damping) else HAND_DAMPING
+        for geom in spec.geoms:
+            geom.condim, geom.friction = 4, [HAND_FRICTION, 0.02, 0.001]
+        efforts = {j.name: j.effort for j in desc.joints}
+        for name in cfg.joints:
+            act = spec.add_actuator(name=f"{name}_act", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+            act.set_to_position(kp=HAND_KP)
+            act.forcerange = [-efforts.get(name, 1.0), efforts.get(name, 1.0)]
+            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        body = spec.worldbody.add_body(name="object")
+        body.add_freejoint(name="object_free")
+        volume = sum(p.volume() for p in obj.pieces)
+        for p in obj.pieces:
+            m = p.matrix
+            g = body.add_geom(type=_GEOM[p.kind], pos=m[:3, 3], quat=matrix_to_quat(m[:3, :3]),
+                              condim=4, friction=[OBJECT_FRICTION, 0.02, 0.001])
+            g.size = list(p.size) + [0.0] * (3 - len(p.size))
+            g.mass = obj.mass * p.volume() / volume
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.cfg = cfg
+        self.adr = [self.model.joint(n).qposadr[0] for n in cfg.joints]
+        self.obj_adr = self.model.joint("object_free").qposadr[0]
+        self.obj_body = self.model.body("object").id
+
+    def test(self, rotation: np.ndarray, translation: np.ndarray, q: np.ndarray, target: np.ndarray) -> HoldVerdict:
+        """`target`: the joint controllers' target, the squeeze (synthesis/squeeze.py)."""
+        steps = int(HOLD_SECONDS / TIMESTEP)
+        held, shift = np.zeros(6, bool), np.zeros(6)
+        for k, g in enumerate(GRAVITY_DIRECTIONS):
+            mujoco.mj_resetData(self.model, self.data)
+            self.data.mocap_pos[0], self.data.mocap_quat[0] = translation, matrix_to_quat(rotation)
+            self.data.qpos[self.adr] = q
+            self.data.qpos[self.obj_adr: self.obj_adr + 7] = [0, 0, 0, 1, 0, 0, 0]
+            self.data.ctrl[:] = target
+            self.model.opt.gravity[:] = 9.81 * g
+            for step in range(steps):
+                mujoco.mj_step(self.model, self.data)
+                if step % 25 == 24 and np.linalg.norm(self.data.xpos[self.obj_body]) >= MAX_SHIFT:
+                    break  # already lost
+            shift[k] = float(np.linalg.norm(self.data.xpos[self.obj_body]))
+            held[k] = shift[k] < MAX_SHIFT and np.isfinite(shift[k])
+        return HoldVerdict(held, shift)
