@@ -20,7 +20,7 @@ from afforddex_core.hand.model import HandModel, HandPose
 
 @dataclass(frozen=True)
 class OptimiserConfig:
-    steps: int = 120
+    steps: int = 100
     lr_translation: float = 0.003
     lr_rotation: float = 0.02
     lr_joints: float = 0.04

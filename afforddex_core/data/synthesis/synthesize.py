@@ -31,7 +31,7 @@ MIN_CONTACT_LINKS = 2
 @dataclass(frozen=True)
 class SynthesisConfig:
     groups_per_object: int = 4
-    candidates_per_group: int = 24
+    candidates_per_group: int = 16
     optimiser: OptimiserConfig = OptimiserConfig()
     weights: EnergyWeights = EnergyWeights()
     object_points: int = 2048  # dense samples for the checks; the energy uses every 16th
