@@ -22,7 +22,7 @@ def data_build(
     workers: int = typer.Option(2, min=1, help="worker processes"),
 ) -> None:
     """Synthesise and validate grasps; one file per object under OUT/objects, resumable."""
-    from afforddex_core.data.build.plan import BuildError, BuildPlan, parse_shard
+    from afforddex_core.data.build.plan import BuildError, parse_shard
     from afforddex_core.data.build.plan import preset as get_preset
     from afforddex_core.data.build.runner import run_build
     from afforddex_core.data.objects import ObjectError

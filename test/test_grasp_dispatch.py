@@ -186,7 +186,7 @@ def test_killing_the_arm_driver_aborts_within_1_s_and_nothing_more_is_sent(hardw
             break
         arm = launch([driver("mock_gen3_driver")], name=f"arm_again_{again}")
         count = len(probe.messages("/joint_states"))
-        wait_for(lambda: len(probe.messages("/joint_states")) > count + 10, 60, "the new arm driver's states")
+        wait_for(lambda n=count: len(probe.messages("/joint_states")) > n + 10, 60, "the new arm driver's states")
         took = _kill_once(probe, launch, arm, dispatch)
     assert took <= 1.0, f"aborted {took:.2f} s after the kill"
 

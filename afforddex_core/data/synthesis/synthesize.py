@@ -73,7 +73,7 @@ def synthesise_object(obj: ObjectInstance, hands: HandModels, config: SynthesisC
     for group in groups:  # all groups in one batch: one optimisation per object
         sel = pid == obj.parts.index(group.part)
         inits.append(initial_poses(hands.light, hands.frame, pts[sel], nrm[sel], group.vector, n, rng))
-    rot, trans, q = (torch.cat(x) for x in zip(*inits))
+    rot, trans, q = (torch.cat(x) for x in zip(*inits, strict=False))
     of = [g for g in groups for _ in range(n)]
     directions = torch.tensor(np.stack([g.vector for g in of]), dtype=torch.float32)
     target = GraspTarget(obj, [g.part for g in of], directions, dense_points[::16], support)
