@@ -1,0 +1,45 @@
+"""Splits: disjoint unseen sets of about a third of the categories each; 80/20 within seen ones; one-shot."""
+
+from __future__ import annotations
+
+import pytest
+
+from afforddex_core.data.objects import category_names
+from afforddex_core.data.splits import SPLITS, make_split, unseen_categories
+
+OBJECTS = [(c, i) for c in category_names() for i in range(20)]
+
+
+def test_open_sets_are_disjoint_thirds_of_known_categories():
+    a, b = set(unseen_categories("open_set_a")), set(unseen_categories("open_set_b"))
+    n = len(category_names())
+    assert not a & b and (a | b) <= set(category_names())
+    assert abs(len(a) - n / 3) <= 1 and abs(len(b) - n / 3) <= 1
+
+
+@pytest.mark.parametrize("name", SPLITS)
+def test_every_object_is_in_exactly_one_side(name):
+    s = make_split(name, OBJECTS)
+    assert not set(s.train) & set(s.test)
+    assert len(s.train) + len(s.test) == len(OBJECTS)
+
+
+def test_open_set_a_trains_80_percent_of_seen_and_tests_all_unseen():
+    s = make_split("open_set_a", OBJECTS)
+    unseen = set(s.unseen)
+    seen_test = [o for o in s.test if o.rsplit("_", 1)[0] not in unseen]
+    seen_all = [o for o in OBJECTS if o[0] not in unseen]
+    assert len(seen_test) == len(seen_all) // 5
+    assert not [o for o in s.train if o.rsplit("_", 1)[0] in unseen]
+
+
+def test_one_shot_adds_one_object_per_unseen_category():
+    base, shot = make_split("open_set_b", OBJECTS), make_split("one_shot_b", OBJECTS)
+    added = set(shot.train) - set(base.train)
+    assert sorted(o.rsplit("_", 1)[0] for o in added) == sorted(shot.unseen)
+
+
+def test_close_set_has_no_unseen_and_unknown_split_is_named():
+    assert make_split("close_set", OBJECTS).unseen == ()
+    with pytest.raises(ValueError, match="unknown split 'open_set_c'"):
+        make_split("open_set_c", OBJECTS)
