@@ -22,9 +22,9 @@ def data_build(
     workers: int = typer.Option(2, min=1, help="worker processes"),
 ) -> None:
     """Synthesise and validate grasps; one file per object under OUT/objects, resumable."""
-    from afforddex_core.data.build.plan import BuildError, parse_shard
-    from afforddex_core.data.build.plan import preset as get_preset
-    from afforddex_core.data.build.runner import run_build
+    from afforddex_core.data.builder.plan import BuildError, parse_shard
+    from afforddex_core.data.builder.plan import preset as get_preset
+    from afforddex_core.data.builder.runner import run_build
     from afforddex_core.data.objects import ObjectError
 
     try:
@@ -45,8 +45,8 @@ def data_build(
 @data_app.command("stats")
 def data_stats(root: Path = typer.Argument(..., help="a build's output directory")) -> None:
     """Counts per category and group; hold, penetration and contact distributions; diversity per group."""
-    from afforddex_core.data.build.plan import BuildError
-    from afforddex_core.data.build.stats import format_stats, release_stats
+    from afforddex_core.data.builder.plan import BuildError
+    from afforddex_core.data.builder.stats import format_stats, release_stats
 
     try:
         typer.echo(format_stats(release_stats(root)))

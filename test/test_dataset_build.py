@@ -13,11 +13,11 @@ from pathlib import Path
 
 import pytest
 
-from afforddex_core.data.build import store as store_module
-from afforddex_core.data.build.plan import BuildError, BuildPlan, parse_shard, preset, shard_objects
-from afforddex_core.data.build.runner import run_build
-from afforddex_core.data.build.stats import release_stats
-from afforddex_core.data.build.store import ReleaseStore
+from afforddex_core.data.builder import store as store_module
+from afforddex_core.data.builder.plan import BuildError, BuildPlan, parse_shard, preset, shard_objects
+from afforddex_core.data.builder.runner import run_build
+from afforddex_core.data.builder.stats import release_stats
+from afforddex_core.data.builder.store import ReleaseStore
 from afforddex_core.data.objects import ObjectError, catalog
 from afforddex_core.data.synthesis.optimise import OptimiserConfig
 from afforddex_core.data.synthesis.synthesize import SynthesisConfig

@@ -1,0 +1,1 @@
+"""The dataset build: plan, resumable store, runner, statistics."""

@@ -1,0 +1,71 @@
+"""What a dataset build makes: categories x objects per category, the hand, the seed, the synthesis
+settings; and which objects one shard of it takes."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from afforddex_core.data.objects import category_names, get_category
+from afforddex_core.data.synthesis.optimise import OptimiserConfig
+from afforddex_core.data.synthesis.synthesize import SynthesisConfig
+
+FORMAT_VERSION = 1
+
+
+class BuildError(ValueError):
+    """A build that cannot start: the message says why."""
+
+
+@dataclass(frozen=True)
+class BuildPlan:
+    categories: tuple[str, ...]
+    objects_per_category: int = 20
+    hand: str = "leap"
+    seed: int = 0
+    synthesis: SynthesisConfig = SynthesisConfig()
+
+    def __post_init__(self) -> None:
+        if not self.categories:
+            raise BuildError("no categories to build")
+        for c in self.categories:
+            get_category(c)  # raises with the known names
+        if self.objects_per_category < 1:
+            raise BuildError("objects per category must be at least 1")
+
+    def objects(self) -> list[tuple[str, int]]:
+        return [(c, i) for c in self.categories for i in range(self.objects_per_category)]
+
+    def to_dict(self) -> dict:
+        return {"format": FORMAT_VERSION, "categories": list(self.categories),
+                "objects_per_category": self.objects_per_category, "hand": self.hand, "seed": self.seed,
+                "synthesis": dataclasses.asdict(self.synthesis)}
+
+
+def preset(name: str) -> BuildPlan:
+    """default: every category x 20 objects (LEAP). tiny: 4 categories x 1 object, light synthesis, for tests.
+    large: every category x 80 objects, for machines with many cores, run as shards."""
+    if name == "default":
+        return BuildPlan(tuple(category_names()), 20)
+    if name == "large":
+        return BuildPlan(tuple(category_names()), 80)
+    if name == "tiny":
+        light = SynthesisConfig(groups_per_object=2, candidates_per_group=12, optimiser=OptimiserConfig(steps=60))
+        return BuildPlan(("cylinder", "mug", "bottle", "knife"), 1, synthesis=light)
+    raise BuildError(f"unknown preset {name!r}; known: default, tiny, large")
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """'i/n' -> (i, n), 0 <= i < n."""
+    try:
+        i, n = (int(x) for x in text.split("/"))
+    except ValueError as exc:
+        raise BuildError(f"--shard must look like i/n (e.g. 0/4), got {text!r}") from exc
+    if not (n >= 1 and 0 <= i < n):
+        raise BuildError(f"--shard {text}: need 0 <= i < n")
+    return i, n
+
+
+def shard_objects(plan: BuildPlan, shard: tuple[int, int]) -> list[tuple[str, int]]:
+    i, n = shard
+    return [o for k, o in enumerate(plan.objects()) if k % n == i]
