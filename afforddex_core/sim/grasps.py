@@ -15,10 +15,10 @@ import numpy as np
 
 from afforddex_core.arm.grasp_plan import GraspGoal, PlanOptions, squeeze_target
 from afforddex_core.geometry.rotations import matrix_to_quat
-from afforddex_core.robots.leap_hand import LEAP_EFFORT, LEAP_HAND, LEAP_RIGHT
-from afforddex_core.robots.mjcf import to_mjcf
+from afforddex_core.robots.leap_hand import LEAP_HAND, LEAP_RIGHT
+from afforddex_core.sim.floating_hand import floating_hand_spec
 from afforddex_core.sim.objects import SimObject
-from afforddex_core.sim.twin_scene import HAND_DAMPING, HAND_FRICTION, HAND_KP, TABLE_FRICTION, TIMESTEP
+from afforddex_core.sim.twin_scene import TABLE_FRICTION, TIMESTEP
 
 # Top grasp (model convention): the palm just above the object, the fingers curling down its
 # far side, the thumb swinging under the palm onto its near side.
@@ -64,25 +64,7 @@ def top_grasp_pose(obj: SimObject, offset: tuple[float, float] = OFFSETS[0], yaw
 
 
 def _floating_hand_model(obj: SimObject) -> mujoco.MjModel:
-    spec = mujoco.MjSpec.from_string(to_mjcf(LEAP_RIGHT, actuators=False))
-    spec.option.timestep = TIMESTEP
-    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-    spec.option.noslip_iterations = 3
-    spec.option.impratio = 10.0
-    palm = spec.body(LEAP_RIGHT.root)
-    palm.mocap = True
-    for body in spec.bodies:
-        if body.name and body.name != "world":
-            body.gravcomp = 1.0
-    for joint in spec.joints:
-        joint.damping = [HAND_DAMPING, 0.0, 0.0] if np.ndim(joint.damping) else HAND_DAMPING
-    for geom in spec.geoms:
-        geom.condim, geom.friction = 4, [HAND_FRICTION, 0.02, 0.001]
-    for j in LEAP_HAND.joints:
-        act = spec.add_actuator(name=f"{j.name}_act", target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_position(kp=HAND_KP)
-        act.forcerange = [-LEAP_EFFORT, LEAP_EFFORT]
-        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    spec = floating_hand_spec(LEAP_RIGHT, LEAP_RIGHT.root, LEAP_HAND.names, noslip_iterations=3)
     spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5, 0.5, 0.02],
                             pos=[0.0, 0.0, -0.02], condim=4, friction=[TABLE_FRICTION, 0.02, 0.001])
     obj.add_to(spec)

@@ -47,7 +47,6 @@ def release_stats(root: Path) -> dict:
         "held_at_least_one": float((held >= 1).mean()) if len(held) else 0.0,
         "held_all_six": float((held == 6).mean()) if len(held) else 0.0,
         "held_histogram": np.bincount(held.astype(int), minlength=7).tolist() if len(held) else [],
-        "part_fraction_mean": float(part.mean()) if len(part) else 0.0,
         "contacts_on_part": float(part.mean()) if len(part) else 0.0,
         "diversity_median": np.median(np.array(diversity), axis=0).tolist() if diversity else [],
     }

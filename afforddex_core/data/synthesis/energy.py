@@ -16,12 +16,12 @@ E_support sum relu(margin - sdf_support(hand surface)): the table and shelf out 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 
 from afforddex_core.data.objects.instance import ObjectInstance
-from afforddex_core.data.objects.pieces import Piece, pieces_sdf
+from afforddex_core.data.objects.pieces import Piece, PiecesSdf
 from afforddex_core.hand.model import HandModel, HandPose
 
 
@@ -48,6 +48,10 @@ class GraspTarget:
     direction: torch.Tensor  # (B, 3) unit, object towards the hand
     object_points: torch.Tensor  # (N, 3) surface samples
     support: list[Piece]
+    support_sdf: PiecesSdf = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.support_sdf = PiecesSdf(self.support)  # built once, queried every step
 
     def part_sdf(self, points: torch.Tensor) -> torch.Tensor:
         """Signed distance of points (B, K, 3) to each element's own part."""
@@ -88,7 +92,7 @@ def grasp_energy(model: HandModel, pose: HandPose, contacts: torch.Tensor, appro
     surface, _, _ = model.surface_points(pose)
     inside_object = torch.relu(-target.obj.sdf(surface)).sum(-1)
     hand_sd = model.signed_distance(pose, target.object_points)
-    support = pieces_sdf(target.support, surface)
+    support = target.support_sdf(surface)
     terms = {
         "fc": force_closure(contacts, -normal),
         "dis": sdf.abs().sum(-1),

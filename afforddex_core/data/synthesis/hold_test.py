@@ -13,9 +13,9 @@ import numpy as np
 from afforddex_core.data.objects.instance import ObjectInstance
 from afforddex_core.geometry.rotations import matrix_to_quat
 from afforddex_core.hand.config import HandConfig
-from afforddex_core.robots.mjcf import to_mjcf
 from afforddex_core.robots.registry import get_robot
-from afforddex_core.sim.twin_scene import HAND_DAMPING, HAND_FRICTION, HAND_KP, TIMESTEP
+from afforddex_core.sim.floating_hand import floating_hand_spec
+from afforddex_core.sim.twin_scene import TIMESTEP
 
 GRAVITY_DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
 HOLD_SECONDS, MAX_SHIFT = 0.3, 0.02
@@ -42,25 +42,8 @@ class HoldTester:
         if kind != "builtin":
             raise ValueError("the hold test needs a built-in hand model (MJCF with primitives)")
         desc = get_robot(value)
-        spec = mujoco.MjSpec.from_string(to_mjcf(desc, actuators=False))
-        spec.option.timestep = TIMESTEP
-        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-        spec.option.impratio = 10.0
+        spec = floating_hand_spec(desc, cfg.root_link, cfg.joints)
         spec.option.gravity = [0.0, 0.0, 0.0]
-        spec.body(cfg.root_link).mocap = True
-        for body in spec.bodies:
-            if body.name and body.name != "world":
-                body.gravcomp = 1.0
-        for joint in spec.joints:
-            joint.damping = [HAND_DAMPING, 0.0, 0.0] if np.ndim(joint.damping) else HAND_DAMPING
-        for geom in spec.geoms:
-            geom.condim, geom.friction = 4, [HAND_FRICTION, 0.02, 0.001]
-        efforts = {j.name: j.effort for j in desc.joints}
-        for name in cfg.joints:
-            act = spec.add_actuator(name=f"{name}_act", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-            act.set_to_position(kp=HAND_KP)
-            act.forcerange = [-efforts.get(name, 1.0), efforts.get(name, 1.0)]
-            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         body = spec.worldbody.add_body(name="object")
         body.add_freejoint(name="object_free")
         volume = sum(p.volume() for p in obj.pieces)
