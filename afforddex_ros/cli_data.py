@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import typer
 
 data_app = typer.Typer(no_args_is_help=True, help="Build and inspect the open-set grasp dataset.")
@@ -43,7 +44,11 @@ def data_build(
 
 
 @data_app.command("stats")
-def data_stats(root: Path = typer.Argument(..., help="a build's output directory")) -> None:
+def data_stats(
+    root: Path = typer.Argument(..., help="a build's output directory"),
+    scenes: Path = typer.Option(None, help="a rebuild's output directory: also write its contact sheet"),
+    sheet: Path = typer.Option(Path("contact_sheet.png"), help="the contact sheet PNG (with --scenes)"),
+) -> None:
     """Counts per category and group; hold, penetration and contact distributions; diversity per group."""
     from afforddex_core.data.builder.plan import BuildError
     from afforddex_core.data.builder.stats import format_stats, release_stats
@@ -53,3 +58,65 @@ def data_stats(root: Path = typer.Argument(..., help="a build's output directory
     except BuildError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
+    if scenes is not None:
+        _write_sheet(scenes, sheet, 16)
+
+
+def _write_sheet(scenes: Path, out: Path, count: int) -> None:
+    from afforddex_core.data.builder.contact_sheet import contact_sheet
+
+    files = sorted((scenes / "scenes").glob("*_s0.npz"))
+    if not files:
+        typer.echo(f"error: no scenes under {scenes}/scenes (run `afforddex data rebuild`)", err=True)
+        raise typer.Exit(2)
+    picked = [files[int(i)] for i in np.unique(np.linspace(0, len(files) - 1, count).round())]
+    typer.echo(f"wrote {contact_sheet(picked, out)} ({len(picked)} scenes)")
+
+
+@data_app.command("rebuild")
+def data_rebuild(
+    release: Path = typer.Argument(Path("dataset/release"), help="the release (a build's output directory)"),
+    out: Path = typer.Option(Path("dataset/scenes"), help="where the scenes go (resumes when it exists)"),
+    scenes_per_object: int = typer.Option(2, min=1, help="scenes per object (quarter turns of the object)"),
+    workers: int = typer.Option(2, min=1, help="worker processes"),
+) -> None:
+    """Scenes, clouds and labels from the release, deterministically."""
+    from afforddex_core.data.builder.plan import BuildError
+    from afforddex_core.data.builder.rebuild import rebuild
+
+    try:
+        rebuild(release, out, scenes_per_object, workers, report=typer.echo)
+    except BuildError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+
+
+@data_app.command("sheet")
+def data_sheet(
+    scenes: Path = typer.Argument(Path("dataset/scenes"), help="a rebuild's output directory"),
+    out: Path = typer.Option(Path("contact_sheet.png"), help="PNG to write"),
+    count: int = typer.Option(16, min=1, help="scenes on the sheet, spread over the categories"),
+) -> None:
+    """A contact sheet: scenes with affordance heatmaps and a grasp of the shown group."""
+    _write_sheet(scenes, out, count)
+
+
+@data_app.command("import-dexgys")
+def data_import_dexgys(
+    records: Path = typer.Argument(..., help="DexGYS records: a JSON list or JSON lines"),
+    out: Path = typer.Option(..., help="JSON file for the converted grasps"),
+) -> None:
+    """Convert DexGYS-format records (28-D Shadow grasps with guidance text) to AffordDex grasp records."""
+    import json
+
+    from afforddex_core.data.dexgys import import_dexgys
+
+    if not records.is_file():
+        typer.echo(f"error: {records} is not a file", err=True)
+        raise typer.Exit(2)
+    grasps, problems = import_dexgys(records)
+    out.write_text(json.dumps([g.to_record() for g in grasps], indent=1))
+    for p in problems:
+        typer.echo(f"skipped: {p}", err=True)
+    typer.echo(f"wrote {len(grasps)} grasps to {out}; {len(problems)} records skipped")
+    raise typer.Exit(0 if grasps or not problems else 1)

@@ -74,10 +74,11 @@ def fuse_frames(frames: Sequence[CameraFrame], config: FusionConfig = FusionConf
     pcd = pcd.voxel_down_sample(config.voxel)
     pcd, _ = pcd.remove_statistical_outlier(config.outlier_neighbours, config.outlier_std)
     down = np.asarray(pcd.points)
+    down = down[np.lexsort(down.T[::-1])]  # open3d's voxel order varies run to run; sampling must not
     if len(down) < config.num_points:
         raise ValueError(f"only {len(down)} points after voxel filtering; need {config.num_points} "
                          f"(lower voxel or num_points)")
-    idx = fpsample.bucket_fps_kdline_sampling(down, config.num_points, h=5)
+    idx = fpsample.bucket_fps_kdline_sampling(down, config.num_points, h=5, start_idx=0)  # not a random start
     sub = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.ascontiguousarray(down[idx])))
     sub.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=config.normal_radius, max_nn=30))
     normals = np.asarray(sub.normals)

@@ -18,6 +18,8 @@ from pathlib import Path
 from afforddex_core.data.builder.plan import BuildError
 
 MIN_FREE_BYTES = 50 * 2**20
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
 
 
 class ReleaseStore:
@@ -28,17 +30,8 @@ class ReleaseStore:
     # ----- set-up -----
     def open_for(self, plan_dict: dict) -> None:
         """Create or re-open DIR for this plan; refuse an unwritable or full disk, or another plan's DIR."""
-        try:
-            self.objects_dir.mkdir(parents=True, exist_ok=True)
-            probe = self.root / ".write_test"
-            probe.write_text("ok")
-            probe.unlink()
-        except OSError as exc:
-            raise BuildError(f"output directory {self.root} is not writable: {exc.strerror or exc}") from exc
-        free = shutil.disk_usage(self.root).free
-        if free < MIN_FREE_BYTES:
-            raise BuildError(f"only {free / 2**20:.0f} MiB free under {self.root}; the build needs at least "
-                             f"{MIN_FREE_BYTES / 2**20:.0f} MiB")
+        check_writable(self.root)
+        self.objects_dir.mkdir(exist_ok=True)
         manifest = self.root / "manifest.json"
         if manifest.exists():
             old = json.loads(manifest.read_text())
@@ -78,16 +71,37 @@ class ReleaseStore:
     # ----- helpers -----
     @staticmethod
     def _atomic_write(path: Path, text: str) -> None:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w") as f:
-                f.write(text)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except OSError as exc:
-            Path(tmp).unlink(missing_ok=True)
-            if exc.errno == 28:  # ENOSPC
-                raise BuildError(f"the disk under {path.parent} is full; {path.name} was not written "
-                                 "(free space and re-run: the build resumes)") from exc
-            raise
+        atomic_write(path, text.encode())
+
+
+def atomic_write(path: Path, data: bytes) -> None:
+    """Write via a temp file, fsync and rename: a reader sees the old file or the whole new one."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual permissions
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        if exc.errno == 28:  # ENOSPC
+            raise BuildError(f"the disk under {path.parent} is full; {path.name} was not written "
+                             "(free space and re-run: the build resumes)") from exc
+        raise
+
+
+def check_writable(root: Path) -> None:
+    """Create `root`; refuse an unwritable directory or one with under 50 MiB free."""
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        probe = root / ".write_test"
+        probe.write_text("ok")
+        probe.unlink()
+    except OSError as exc:
+        raise BuildError(f"output directory {root} is not writable: {exc.strerror or exc}") from exc
+    free = shutil.disk_usage(root).free
+    if free < MIN_FREE_BYTES:
+        raise BuildError(f"only {free / 2**20:.0f} MiB free under {root}; the build needs at least "
+                         f"{MIN_FREE_BYTES / 2**20:.0f} MiB")

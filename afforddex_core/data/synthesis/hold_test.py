@@ -11,6 +11,7 @@ import mujoco
 import numpy as np
 
 from afforddex_core.data.objects.instance import ObjectInstance
+from afforddex_core.data.objects.mujoco_geoms import add_piece_geoms
 from afforddex_core.geometry.rotations import matrix_to_quat
 from afforddex_core.hand.config import HandConfig
 from afforddex_core.robots.registry import get_robot
@@ -20,9 +21,6 @@ from afforddex_core.sim.twin_scene import TIMESTEP
 GRAVITY_DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
 HOLD_SECONDS, MAX_SHIFT = 0.3, 0.02
 OBJECT_FRICTION = 1.0
-_GEOM = {"box": mujoco.mjtGeom.mjGEOM_BOX, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
-         "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE, "sphere": mujoco.mjtGeom.mjGEOM_SPHERE}
-
 
 @dataclass(frozen=True)
 class HoldVerdict:
@@ -46,13 +44,7 @@ class HoldTester:
         spec.option.gravity = [0.0, 0.0, 0.0]
         body = spec.worldbody.add_body(name="object")
         body.add_freejoint(name="object_free")
-        volume = sum(p.volume() for p in obj.pieces)
-        for p in obj.pieces:
-            m = p.matrix
-            g = body.add_geom(type=_GEOM[p.kind], pos=m[:3, 3], quat=matrix_to_quat(m[:3, :3]),
-                              condim=4, friction=[OBJECT_FRICTION, 0.02, 0.001])
-            g.size = list(p.size) + [0.0] * (3 - len(p.size))
-            g.mass = obj.mass * p.volume() / volume
+        add_piece_geoms(body, list(obj.pieces), OBJECT_FRICTION, obj.mass)
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         self.cfg = cfg

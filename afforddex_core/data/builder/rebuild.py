@@ -1,0 +1,114 @@
+"""`afforddex data rebuild`: scenes, clouds and labels from a release, deterministically, resumable.
+
+    OUT/scenes/NAME_sK.npz   one scene's arrays (docs/dataset.md)
+    OUT/scenes/NAME_sK.jpg   its viewer-camera RGB image (for the MLLM)
+    OUT/index.json           every scene: object, category, groups, grasps (written at the end)
+    OUT/failures.jsonl       scenes that could not be made, with the reason
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import multiprocessing as mp
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
+
+_worker: dict = {}
+
+
+@dataclass(frozen=True)
+class RebuildSummary:
+    scenes_made: int
+    scenes_skipped: int
+    scenes_failed: int
+    seconds: float
+
+
+def _init(hand: str) -> None:
+    import torch
+
+    from afforddex_core.hand.model import HandModel
+
+    torch.set_num_threads(1)
+    _worker["model"] = HandModel(hand)
+
+
+def _scene(task: tuple[dict, int, int, str]) -> tuple[str, bytes | None, bytes | None, str | None]:
+    from afforddex_core.data.objects import ObjectError, build_object
+    from afforddex_core.data.scenes.make_scene import SceneError, make_scene
+    from afforddex_core.data.scenes.placement import UnstableObject
+
+    record, scene_index, seed, name = task
+    o = record["object"]
+    try:
+        obj = build_object(o["category"], o["index"], o["params"])
+        arrays = make_scene(obj, record["grasps"], _worker["model"], scene_index, seed)
+    except (ObjectError, SceneError, UnstableObject) as exc:
+        return name, None, None, str(exc)
+    rgb = arrays.pop("viewer_rgb")
+    buf, jpg = io.BytesIO(), io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    Image.fromarray(rgb).save(jpg, format="JPEG", quality=90)
+    return name, buf.getvalue(), jpg.getvalue(), None
+
+
+def _results(tasks: list, hand: str, workers: int):
+    if workers == 0:
+        _init(hand)
+        yield from map(_scene, tasks)
+        return
+    with mp.get_context("spawn").Pool(workers, initializer=_init, initargs=(hand,)) as pool:
+        yield from pool.imap_unordered(_scene, tasks)
+
+
+def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int = 2,
+            report: Callable[[str], None] = print) -> RebuildSummary:
+    store = ReleaseStore(release)
+    manifest = store.manifest()
+    check_writable(out)
+    scenes_dir = out / "scenes"
+    scenes_dir.mkdir(exist_ok=True)
+    records = store.read_objects()
+    tasks = [(r, s, int(manifest["seed"]), f"{r['object']['category']}_{r['object']['index']:03d}_s{s}")
+             for r in records for s in range(scenes_per_object)]
+    todo = [t for t in tasks if not (scenes_dir / f"{t[3]}.npz").exists()]
+    report(f"rebuild {release} -> {out}: {len(records)} objects, {len(tasks)} scenes, {len(tasks) - len(todo)} "
+           f"already there, {len(todo)} to make with {workers} worker(s)")
+    start, made, failed = time.perf_counter(), 0, 0
+    for k, (name, npz, jpg, error) in enumerate(_results(todo, manifest["hand"], workers), start=1):
+        if error is not None:
+            failed += 1
+            with open(out / "failures.jsonl", "a") as f:
+                f.write(json.dumps({"scene": name, "reason": error}) + "\n")
+        else:
+            atomic_write(scenes_dir / f"{name}.jpg", jpg)
+            atomic_write(scenes_dir / f"{name}.npz", npz)  # last: its presence marks the scene done
+            made += 1
+        if k % 20 == 0 or k == len(todo):
+            elapsed = time.perf_counter() - start
+            report(f"[{k}/{len(todo)}] {made} made, {failed} failed, {elapsed / 60:.1f} min, "
+                   f"ETA {elapsed / k * (len(todo) - k) / 60:.1f} min")
+    write_index(out)
+    summary = RebuildSummary(made, len(tasks) - len(todo), failed, time.perf_counter() - start)
+    report(f"done: {made} scenes made, {summary.scenes_skipped} already there, {failed} failed, "
+           f"{summary.seconds / 60:.1f} min")
+    return summary
+
+
+def write_index(out: Path) -> list[dict]:
+    index = []
+    for path in sorted((out / "scenes").glob("*.npz")):
+        with np.load(path) as z:
+            meta = json.loads(str(z["meta"]))
+            index.append({"scene": path.stem, "object": meta["object"], "category": meta["category"],
+                          "groups": len(meta["groups"]), "grasps": int(len(z["hand_pose"]))})
+    atomic_write(out / "index.json", json.dumps(index, indent=0).encode())
+    return index

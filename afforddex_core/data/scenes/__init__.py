@@ -1,0 +1,1 @@
+"""Tabletop scenes rebuilt from the release: placement, cameras, clouds, labels."""

@@ -1,0 +1,130 @@
+"""Scenes rebuilt from a release: placement, clouds and labels, affordance, determinism, resume, Datasets,
+the contact sheet."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from PIL import Image
+
+from afforddex_core.data.builder.contact_sheet import contact_sheet
+from afforddex_core.data.builder.plan import BuildPlan
+from afforddex_core.data.builder.rebuild import rebuild
+from afforddex_core.data.builder.runner import run_build
+from afforddex_core.data.datasets import AffordanceSamples, GraspSamples
+from afforddex_core.data.objects import build_object
+from afforddex_core.data.objects.pieces import PiecesSdf
+from afforddex_core.data.scenes.placement import place
+from afforddex_core.data.synthesis.hand_frames import grasp_frame
+from afforddex_core.data.synthesis.optimise import OptimiserConfig
+from afforddex_core.data.synthesis.synthesize import SynthesisConfig
+from afforddex_core.hand.model import HandModel
+from afforddex_core.intention.directions import WORLD_AXES
+
+QUIET = {"report": lambda _: None}
+
+
+@pytest.fixture(scope="module")
+def release(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("release")
+    light = SynthesisConfig(groups_per_object=2, candidates_per_group=8, optimiser=OptimiserConfig(steps=50))
+    run_build(BuildPlan(("cylinder", "knife"), 1, synthesis=light), out, workers=0, **QUIET)
+    return out
+
+
+@pytest.fixture(scope="module")
+def scenes(release, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("scenes")
+    summary = rebuild(release, out, scenes_per_object=2, workers=0, **QUIET)
+    assert summary.scenes_made == 4 and summary.scenes_failed == 0
+    return out
+
+
+def _load(path: Path) -> dict:
+    with np.load(path) as z:
+        d = {k: z[k] for k in z.files}
+    d["meta"] = json.loads(str(d["meta"]))
+    return d
+
+
+def test_scene_cloud_and_labels(scenes):
+    knife = _load(scenes / "scenes" / "knife_000_s0.npz")
+    assert knife["points"].shape == (4096, 3) and knife["normals"].shape == (4096, 3)
+    assert set(np.unique(knife["object_label"])) == {0, 1}, "the knife lies on its cylindrical base"
+    assert knife["points"][:, 2].min() > 0.0, "the table top is cut away"
+    parts = knife["meta"]["parts"]
+    on = knife["object_label"] == 0
+    assert set(np.unique(knife["part_label"][on])) == set(range(len(parts)))
+    assert np.all(knife["part_label"][~on] == -1)
+    assert (scenes / "scenes" / "knife_000_s0.jpg").is_file()
+
+
+def test_affordance_sits_on_the_group_part_and_is_in_0_1(scenes):
+    for path in sorted((scenes / "scenes").glob("*.npz")):
+        z = _load(path)
+        aff = z["affordance"].astype(float)
+        assert aff.shape == (len(z["meta"]["groups"]), 4096) and aff.min() >= 0 and aff.max() <= 1
+        assert z["contact"].shape == (len(z["hand_pose"]), 4096)
+        on = z["object_label"] == 0
+        for g in range(len(aff)):
+            mask = z["part_mask"][g]
+            assert aff[g].max() > 0.5
+            if (on & ~mask).sum() > 50:  # an object with another part: the map favours the group's part
+                assert aff[g][mask].mean() > aff[g][on & ~mask].mean()
+
+
+def test_kept_grasps_clear_the_support_and_come_from_the_labelled_direction(release, scenes):
+    model = HandModel("leap")
+    frame = grasp_frame(model.name)
+    for path in sorted((scenes / "scenes").glob("*.npz")):
+        z = _load(path)
+        record = json.loads((release / "objects" / f"{z['meta']['object']}.json").read_text())["object"]
+        obj = build_object(record["category"], record["index"], record["params"])
+        support = place(obj, z["meta"]["quarter_turns"]).support
+        pose = z["hand_pose"].astype(np.float64)
+        hp = model.forward(torch.tensor(pose[:, :3, :3], dtype=torch.float32),
+                           torch.tensor(pose[:, :3, 3], dtype=torch.float32), torch.tensor(z["joints"]))
+        surface = model.surface_points(hp)[0]
+        assert float(PiecesSdf(support)(surface).min()) > -1e-3
+        for k, g in enumerate(z["grasp_group"]):
+            direction = z["meta"]["groups"][g]["direction"]
+            approach = pose[k, :3, :3] @ frame.approach
+            assert np.degrees(np.arccos(approach @ -WORLD_AXES[direction])) < 50
+
+
+def test_rebuild_is_deterministic_and_resumes(release, scenes, tmp_path):
+    again = rebuild(release, tmp_path, scenes_per_object=2, workers=0, **QUIET)
+    assert again.scenes_made == 4
+    for path in sorted((scenes / "scenes").glob("*.npz")):
+        a, b = _load(path), _load(tmp_path / "scenes" / path.name)
+        assert a["meta"] == b["meta"]
+        for key in a:
+            if key != "meta":
+                assert np.array_equal(a[key], b[key]), key
+    resumed = rebuild(release, tmp_path, scenes_per_object=2, workers=0, **QUIET)
+    assert resumed.scenes_made == 0 and resumed.scenes_skipped == 4
+    assert len(json.loads((tmp_path / "index.json").read_text())) == 4
+
+
+def test_datasets_give_model_ready_items(scenes):
+    aff = AffordanceSamples(scenes)
+    item = aff[0]
+    assert item["points"].shape == (4096, 3) and item["affordance"].shape == (4096,)
+    assert float(item["direction"].sum()) == 1.0 and item["text"].startswith(item["intention"].replace("handover", "hand over"))
+    grasps = GraspSamples(scenes, object_points=1024)
+    g = grasps[0]
+    assert g["object_points"].shape == (1024, 3) and g["affordance"].shape == (1024,)
+    assert g["joints"].shape == (16,) and torch.allclose(g["rotation"] @ g["rotation"].T, torch.eye(3), atol=1e-5)
+    assert len(GraspSamples(scenes, objects={"knife_000"})) < len(grasps)
+    with pytest.raises(FileNotFoundError, match="rebuild"):
+        AffordanceSamples(scenes / "nowhere")
+
+
+def test_contact_sheet_is_drawn(scenes, tmp_path):
+    out = contact_sheet(sorted((scenes / "scenes").glob("*.npz")), tmp_path / "sheet.png")
+    pixels = np.asarray(Image.open(out).convert("L"), dtype=float)
+    assert pixels.std() > 10, "the sheet is not blank"
