@@ -21,6 +21,8 @@ def data_build(
     seed: int = typer.Option(0, help="the build's seed: the same seed gives the same data"),
     shard: str = typer.Option("0/1", help="i/n: build every n-th object starting at i (split work over machines)"),
     workers: int = typer.Option(2, min=1, help="worker processes"),
+    meshes: Path = typer.Option(None, help="a folder of labelled user meshes (NAME.obj|ply|stl + NAME.json) to "
+                                           "add, one object each (docs/dataset.md)"),
 ) -> None:
     """Synthesise and validate grasps; one file per object under OUT/objects, resumable."""
     from afforddex_core.data.builder.plan import BuildError, parse_shard
@@ -35,6 +37,13 @@ def data_build(
             changes["categories"] = tuple(c.strip() for c in categories.split(",") if c.strip())
         if objects_per_category:
             changes["objects_per_category"] = objects_per_category
+        if meshes is not None:
+            if not meshes.is_dir():
+                raise BuildError(f"--meshes {meshes} is not a folder")
+            found = sorted(str(p) for p in meshes.iterdir() if p.suffix.lower() in (".obj", ".ply", ".stl"))
+            if not found:
+                raise BuildError(f"--meshes {meshes} holds no .obj, .ply or .stl files")
+            changes["user_meshes"] = tuple(found)
         plan = dataclasses.replace(plan, **changes)
         summary = run_build(plan, out, parse_shard(shard), workers, report=typer.echo)
     except (BuildError, ObjectError) as exc:

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
 
 from afforddex_core.data.objects import category_names, get_category
 from afforddex_core.data.synthesis.optimise import OptimiserConfig
 from afforddex_core.data.synthesis.synthesize import SynthesisConfig
 
 FORMAT_VERSION = 1
+MESH_PREFIX = "mesh:"
 
 
 class BuildError(ValueError):
@@ -24,22 +26,25 @@ class BuildPlan:
     hand: str = "leap"
     seed: int = 0
     synthesis: SynthesisConfig = SynthesisConfig()
+    user_meshes: tuple[str, ...] = ()  # labelled user meshes (objects/user_mesh.py), one object each
 
     def __post_init__(self) -> None:
-        if not self.categories:
-            raise BuildError("no categories to build")
+        if not self.categories and not self.user_meshes:
+            raise BuildError("no categories or meshes to build")
         for c in self.categories:
             get_category(c)  # raises with the known names
         if self.objects_per_category < 1:
             raise BuildError("objects per category must be at least 1")
 
     def objects(self) -> list[tuple[str, int]]:
-        return [(c, i) for c in self.categories for i in range(self.objects_per_category)]
+        """(category, index) per object; a user mesh is ('mesh:' + its path, its position in user_meshes)."""
+        return ([(c, i) for c in self.categories for i in range(self.objects_per_category)]
+                + [(f"{MESH_PREFIX}{m}", k) for k, m in enumerate(self.user_meshes)])
 
     def to_dict(self) -> dict:
         return {"format": FORMAT_VERSION, "categories": list(self.categories),
                 "objects_per_category": self.objects_per_category, "hand": self.hand, "seed": self.seed,
-                "synthesis": dataclasses.asdict(self.synthesis)}
+                "synthesis": dataclasses.asdict(self.synthesis), "user_meshes": list(self.user_meshes)}
 
 
 def preset(name: str) -> BuildPlan:
@@ -69,3 +74,10 @@ def parse_shard(text: str) -> tuple[int, int]:
 def shard_objects(plan: BuildPlan, shard: tuple[int, int]) -> list[tuple[str, int]]:
     i, n = shard
     return [o for k, o in enumerate(plan.objects()) if k % n == i]
+
+
+def object_name(item: tuple[str, int]) -> str:
+    category, index = item
+    if category.startswith(MESH_PREFIX):
+        return f"user_{Path(category[len(MESH_PREFIX):]).stem}"
+    return f"{category}_{index:03d}"

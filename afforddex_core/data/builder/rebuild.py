@@ -20,6 +20,10 @@ import numpy as np
 from PIL import Image
 
 from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
+from afforddex_core.data.objects import ObjectError, build_object
+from afforddex_core.data.objects.user_mesh import load_user_object
+from afforddex_core.data.scenes.make_scene import SceneError, make_scene
+from afforddex_core.data.scenes.placement import UnstableObject
 
 _worker: dict = {}
 
@@ -42,22 +46,28 @@ def _init(hand: str) -> None:
 
 
 def _scene(task: tuple[dict, int, int, str]) -> tuple[str, bytes | None, bytes | None, str | None]:
-    from afforddex_core.data.objects import ObjectError, build_object
-    from afforddex_core.data.scenes.make_scene import SceneError, make_scene
-    from afforddex_core.data.scenes.placement import UnstableObject
-
     record, scene_index, seed, name = task
-    o = record["object"]
     try:
-        obj = build_object(o["category"], o["index"], o["params"])
+        obj = object_from_record(record["object"])
         arrays = make_scene(obj, record["grasps"], _worker["model"], scene_index, seed)
-    except (ObjectError, SceneError, UnstableObject) as exc:
+    except (ObjectError, SceneError, UnstableObject) as exc:  # the scene is skipped, named in failures.jsonl
         return name, None, None, str(exc)
     rgb = arrays.pop("viewer_rgb")
     buf, jpg = io.BytesIO(), io.BytesIO()
     np.savez_compressed(buf, **arrays)
     Image.fromarray(rgb).save(jpg, format="JPEG", quality=90)
     return name, buf.getvalue(), jpg.getvalue(), None
+
+
+def record_name(o: dict) -> str:
+    return o.get("name") or f"{o['category']}_{o['index']:03d}"
+
+
+def object_from_record(o: dict):
+    """The object of a release record: rebuilt from its parameters, or its user mesh read again."""
+    if "mesh" in o:
+        return load_user_object(Path(o["mesh"]), index=o["index"])
+    return build_object(o["category"], o["index"], o["params"])
 
 
 def _results(tasks: list, hand: str, workers: int):
@@ -77,7 +87,7 @@ def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int =
     scenes_dir = out / "scenes"
     scenes_dir.mkdir(exist_ok=True)
     records = store.read_objects()
-    tasks = [(r, s, int(manifest["seed"]), f"{r['object']['category']}_{r['object']['index']:03d}_s{s}")
+    tasks = [(r, s, int(manifest["seed"]), f"{record_name(r['object'])}_s{s}")
              for r in records for s in range(scenes_per_object)]
     todo = [t for t in tasks if not (scenes_dir / f"{t[3]}.npz").exists()]
     report(f"rebuild {release} -> {out}: {len(records)} objects, {len(tasks)} scenes, {len(tasks) - len(todo)} "

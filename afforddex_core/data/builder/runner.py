@@ -10,7 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from afforddex_core.data.builder.plan import BuildPlan, shard_objects
+from afforddex_core.data.builder.plan import MESH_PREFIX, BuildPlan, object_name, shard_objects
 from afforddex_core.data.builder.store import ReleaseStore
 
 _worker: dict = {}
@@ -40,14 +40,18 @@ def _init(plan: BuildPlan) -> None:
 
 def _make(item: tuple[str, int]) -> tuple[str, dict | None, str | None]:
     from afforddex_core.data.objects import ObjectError, sample_object
+    from afforddex_core.data.objects.user_mesh import load_user_object
     from afforddex_core.data.synthesis.synthesize import synthesise_object
 
     plan: BuildPlan = _worker["plan"]
     category, index = item
-    name = f"{category}_{index:03d}"
+    name = object_name(item)
     start = time.perf_counter()
     try:
-        obj = sample_object(category, index, plan.seed)
+        if category.startswith(MESH_PREFIX):
+            obj = load_user_object(Path(category[len(MESH_PREFIX):]), index=index)
+        else:
+            obj = sample_object(category, index, plan.seed)
         grasps = synthesise_object(obj, _worker["hands"], plan.synthesis, plan.seed)
     except ObjectError as exc:
         return name, None, str(exc)
@@ -73,7 +77,7 @@ def run_build(plan: BuildPlan, out: Path, shard: tuple[int, int] = (0, 1), worke
     store.open_for(plan.to_dict())
     todo_all = shard_objects(plan, shard)
     done = store.done()
-    todo = [o for o in todo_all if f"{o[0]}_{o[1]:03d}" not in done]
+    todo = [o for o in todo_all if object_name(o) not in done]
     skipped = len(todo_all) - len(todo)
     report(f"build {out}: shard {shard[0]}/{shard[1]}, {len(todo_all)} objects, {skipped} already done, "
            f"{len(todo)} to make with {workers} worker(s), hand {plan.hand}, seed {plan.seed}")

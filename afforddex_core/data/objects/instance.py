@@ -89,5 +89,5 @@ class ObjectInstance:
 
     # ----- storage -----
     def to_record(self) -> dict:
-        return {"category": self.category, "index": self.index, "support": self.support,
+        return {"name": self.name, "category": self.category, "index": self.index, "support": self.support,
                 "params": {k: round(float(v), 6) for k, v in self.params.items()}}

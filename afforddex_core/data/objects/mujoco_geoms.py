@@ -23,3 +23,20 @@ def add_piece_geoms(body: mujoco.MjsBody, pieces: list[Piece], friction: float, 
         g.size = list(p.size) + [0.0] * (3 - len(p.size))
         if mass is not None:
             g.mass = mass * p.volume() / volume
+
+
+def add_object_geoms(spec: mujoco.MjSpec, body: mujoco.MjsBody, obj, friction: float,
+                     transform: np.ndarray | None = None) -> None:
+    """The object's geoms on `body` with its mass: its pieces, or (an imported mesh) each part's convex hull."""
+    if obj.pieces:
+        add_piece_geoms(body, list(obj.pieces), friction, obj.mass, transform)
+        return
+    hulls = obj.part_hulls()
+    volume = sum(h.volume for _, h in hulls)
+    for k, (part, hull) in enumerate(hulls):
+        verts = hull.vertices if transform is None else hull.vertices @ transform[:3, :3].T + transform[:3, 3]
+        mesh = spec.add_mesh(name=f"{body.name}_{part}_{k}", uservert=verts.ravel().tolist(),
+                             userface=hull.faces.ravel().tolist())
+        g = body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name, condim=4,
+                          friction=[friction, 0.02, 0.001])
+        g.mass = obj.mass * hull.volume / volume

@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 from afforddex_core.data.objects.instance import ObjectInstance
-from afforddex_core.data.objects.mujoco_geoms import add_piece_geoms
+from afforddex_core.data.objects.mujoco_geoms import add_object_geoms, add_piece_geoms
 from afforddex_core.data.objects.pieces import Piece
 from afforddex_core.data.objects.supports import support_pieces
 from afforddex_core.geometry.rotations import matrix_to_quat, quat_to_matrix
@@ -52,7 +52,7 @@ def place(obj: ObjectInstance, quarter_turns: int) -> Placement:
     body = spec.worldbody.add_body(name="object", pos=scene_from_canonical[:3, 3],
                                    quat=matrix_to_quat(scene_from_canonical[:3, :3]))
     body.add_freejoint()
-    add_piece_geoms(body, list(obj.pieces), 1.0, obj.mass)
+    add_object_geoms(spec, body, obj, 1.0)
     model = spec.compile()
     data = mujoco.MjData(model)
     for _ in range(int(SETTLE_SECONDS / TIMESTEP)):

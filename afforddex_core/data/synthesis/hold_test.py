@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 from afforddex_core.data.objects.instance import ObjectInstance
-from afforddex_core.data.objects.mujoco_geoms import add_piece_geoms
+from afforddex_core.data.objects.mujoco_geoms import add_object_geoms
 from afforddex_core.geometry.rotations import matrix_to_quat
 from afforddex_core.hand.config import HandConfig
 from afforddex_core.robots.registry import get_robot
@@ -44,7 +44,7 @@ class HoldTester:
         spec.option.gravity = [0.0, 0.0, 0.0]
         body = spec.worldbody.add_body(name="object")
         body.add_freejoint(name="object_free")
-        add_piece_geoms(body, list(obj.pieces), OBJECT_FRICTION, obj.mass)
+        add_object_geoms(spec, body, obj, OBJECT_FRICTION)
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         self.cfg = cfg
