@@ -89,3 +89,11 @@ def test_synthesis_repeats_with_the_seed(hands):
     light = dataclasses.replace(LIGHT, groups_per_object=1, candidates_per_group=6)
     a, b = synthesise_object(obj, hands, light, seed=4), synthesise_object(obj, hands, light, seed=4)
     assert a == b
+
+
+def test_the_shadow_hand_runs_through_the_same_code():
+    shadow = HandModels("shadow")
+    obj = sample_object("cylinder", 0, 0)
+    grasps = synthesise_object(obj, shadow, LIGHT, seed=0)
+    assert grasps and all(len(g["joints"]) == 22 and g["hand"] == "shadow" for g in grasps)
+    assert all(g["penetration_m"] < MAX_PENETRATION and g["held_count"] >= 1 for g in grasps)

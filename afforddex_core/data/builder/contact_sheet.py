@@ -16,10 +16,10 @@ import torch  # noqa: E402
 from afforddex_core.hand.model import HandModel  # noqa: E402
 
 
-def contact_sheet(scene_files: list[Path], out: Path, hand: str = "leap", columns: int = 4) -> Path:
+def contact_sheet(scene_files: list[Path], out: Path, columns: int = 4) -> Path:
     """One panel per scene: points coloured by the first group's affordance (grey shelf), the group's first
     grasp as its hand surface (blue), the view from the front-left above; the title names the group."""
-    model = HandModel(hand)
+    models: dict[str, HandModel] = {}
     rows = max(1, int(np.ceil(len(scene_files) / columns)))
     fig = plt.figure(figsize=(4 * columns, 4 * rows))
     for k, path in enumerate(scene_files):
@@ -28,6 +28,8 @@ def contact_sheet(scene_files: list[Path], out: Path, hand: str = "leap", column
             pts, aff, label = z["points"], z["affordance"][0].astype(float), z["object_label"]
             grasp = int(np.flatnonzero(z["grasp_group"] == 0)[0])
             pose, joints = z["hand_pose"][grasp].astype(float), z["joints"][grasp]
+        hand = meta.get("hand", "leap_right")
+        model = models.setdefault(hand, HandModel(hand))
         hand_pose = model.forward(torch.tensor(pose[None, :3, :3], dtype=model.dtype),
                                   torch.tensor(pose[None, :3, 3], dtype=model.dtype),
                                   torch.tensor(joints[None], dtype=model.dtype))

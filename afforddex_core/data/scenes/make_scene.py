@@ -73,7 +73,7 @@ def make_scene(obj: ObjectInstance, grasps: list[dict], model: HandModel, scene_
         "contact": contact_maps(distances, smooth).astype(np.float16),
         "part_mask": np.stack([cloud.part_label == obj.parts.index(p) for p, _ in keys]),
         "viewer_rgb": viewer.rgb, "viewer_pose": viewer.pose.astype(np.float32),
-        "meta": json.dumps({"object": obj.name, "category": obj.category, "parts": list(obj.parts),
+        "meta": json.dumps({"object": obj.name, "category": obj.category, "hand": model.config.name, "parts": list(obj.parts),
                             "support": obj.support, "scene": scene_index,
                             "quarter_turns": placement.quarter_turns, "groups": groups,
                             "dropped_grasps": int((~keep).sum())}),
