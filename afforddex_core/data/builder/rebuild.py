@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import io
 import json
-import multiprocessing as mp
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -19,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from afforddex_core.data.builder.pool import results
 from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
 from afforddex_core.data.objects import ObjectError, build_object
 from afforddex_core.data.objects.user_mesh import load_user_object
@@ -70,15 +70,6 @@ def object_from_record(o: dict):
     return build_object(o["category"], o["index"], o["params"])
 
 
-def _results(tasks: list, hand: str, workers: int):
-    if workers == 0:
-        _init(hand)
-        yield from map(_scene, tasks)
-        return
-    with mp.get_context("spawn").Pool(workers, initializer=_init, initargs=(hand,)) as pool:
-        yield from pool.imap_unordered(_scene, tasks)
-
-
 def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int = 2,
             report: Callable[[str], None] = print) -> RebuildSummary:
     store = ReleaseStore(release)
@@ -93,7 +84,7 @@ def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int =
     report(f"rebuild {release} -> {out}: {len(records)} objects, {len(tasks)} scenes, {len(tasks) - len(todo)} "
            f"already there, {len(todo)} to make with {workers} worker(s)")
     start, made, failed = time.perf_counter(), 0, 0
-    for k, (name, npz, jpg, error) in enumerate(_results(todo, manifest["hand"], workers), start=1):
+    for k, (name, npz, jpg, error) in enumerate(results(_scene, todo, workers, _init, (manifest["hand"],)), start=1):
         if error is not None:
             failed += 1
             with open(out / "failures.jsonl", "a") as f:

@@ -3,7 +3,6 @@ arrives. A failed object is logged with its reason and the build goes on."""
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import time
 import traceback
 from collections.abc import Callable
@@ -11,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from afforddex_core.data.builder.plan import MESH_PREFIX, BuildPlan, object_name, shard_objects
+from afforddex_core.data.builder.pool import results
 from afforddex_core.data.builder.store import ReleaseStore
 
 _worker: dict = {}
@@ -61,16 +61,6 @@ def _make(item: tuple[str, int]) -> tuple[str, dict | None, str | None]:
     return name, {"object": obj.to_record(), "grasps": grasps, "seconds": round(time.perf_counter() - start, 2)}, None
 
 
-def _results(plan: BuildPlan, todo: list[tuple[str, int]], workers: int):
-    """(name, payload, error) per object as they finish; workers=0 runs in this process (tests, debugging)."""
-    if workers == 0:
-        _init(plan)
-        yield from map(_make, todo)
-        return
-    with mp.get_context("spawn").Pool(workers, initializer=_init, initargs=(plan,)) as pool:
-        yield from pool.imap_unordered(_make, todo)
-
-
 def run_build(plan: BuildPlan, out: Path, shard: tuple[int, int] = (0, 1), workers: int = 2,
               report: Callable[[str], None] = print) -> BuildSummary:
     store = ReleaseStore(out)
@@ -83,7 +73,7 @@ def run_build(plan: BuildPlan, out: Path, shard: tuple[int, int] = (0, 1), worke
            f"{len(todo)} to make with {workers} worker(s), hand {plan.hand}, seed {plan.seed}")
     start, grasps, made, failed = time.perf_counter(), 0, 0, 0
     if todo:
-        for k, (name, payload, error) in enumerate(_results(plan, todo, workers), start=1):
+        for k, (name, payload, error) in enumerate(results(_make, todo, workers, _init, (plan,)), start=1):
             elapsed = time.perf_counter() - start
             if error is not None:
                 failed += 1
