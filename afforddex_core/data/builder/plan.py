@@ -44,7 +44,8 @@ class BuildPlan:
     def to_dict(self) -> dict:
         return {"format": FORMAT_VERSION, "categories": list(self.categories),
                 "objects_per_category": self.objects_per_category, "hand": self.hand, "seed": self.seed,
-                "synthesis": dataclasses.asdict(self.synthesis), "user_meshes": list(self.user_meshes)}
+                "synthesis": dataclasses.asdict(self.synthesis),
+                **({"user_meshes": list(self.user_meshes)} if self.user_meshes else {})}
 
 
 def preset(name: str) -> BuildPlan:
