@@ -57,8 +57,7 @@ class _SceneDataset(Dataset):
 
 class AffordanceSamples(_SceneDataset):
     def _items(self, scene: dict) -> list[tuple]:
-        meta = load_scene(self._path(scene["scene"]))["meta"]
-        return [(scene["scene"], g, k) for g, group in enumerate(meta["groups"]) for k in range(len(group["sentences"]))]
+        return [(scene["scene"], g, k) for g, n in enumerate(scene["sentences"]) for k in range(n)]
 
     def __getitem__(self, i: int) -> dict:
         scene, g, k = self.items[i]

@@ -110,6 +110,7 @@ def write_index(out: Path) -> list[dict]:
         with np.load(path) as z:
             meta = json.loads(str(z["meta"]))
             index.append({"scene": path.stem, "object": meta["object"], "category": meta["category"],
-                          "groups": len(meta["groups"]), "grasps": int(len(z["hand_pose"]))})
+                          "groups": len(meta["groups"]), "grasps": int(len(z["hand_pose"])),
+                          "sentences": [len(g["sentences"]) for g in meta["groups"]]})
     atomic_write(out / "index.json", json.dumps(index, indent=0).encode())
     return index
