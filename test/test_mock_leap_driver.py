@@ -44,7 +44,12 @@ def test_cmd_leap_step_within_1e3_after_five_time_constants(hand):
     sent = probe.now_s()
     pubs["cmd_leap"].publish(JointState(position=list(step + LEAP_OFFSET)))
     def after_five_tau():
-        return [np.asarray(m.position) for m in probe.messages(STATES) if time_to_s(m.header.stamp) - sent >= 5 * TAU]
+        # the driver starts on the command at its first tick after the command arrives; a stalled delivery
+        # (states still at rest after `sent`) moves the start to the last state at rest
+        msgs = probe.messages(STATES)
+        at_rest = [time_to_s(m.header.stamp) for m in msgs if np.max(np.abs(np.asarray(m.position))) < 1e-12]
+        start = max([sent, *at_rest])
+        return [np.asarray(m.position) for m in msgs if time_to_s(m.header.stamp) - start >= 5 * TAU]
 
     at5 = wait_for(after_five_tau, 5, "a state stamped five time constants after the command")
     err = float(np.max(np.abs(at5[0] - step)))
@@ -58,6 +63,12 @@ def test_large_step_follows_the_first_order_law(hand):
     pubs["cmd_leap"].publish(JointState(position=list(step + LEAP_OFFSET)))
     settle(probe, step, tol=1e-4)
     msgs = [m for m in probe.messages(STATES) if np.max(np.abs(np.asarray(m.position) - step)) > 1e-4]
+    # states published before the command arrived sit still: start at the last of them (the driver steps the
+    # whole tick toward a target that arrives mid-tick, so that pair obeys the law too)
+    rest = np.asarray(msgs[0].position)
+    moved = [i for i, m in enumerate(msgs) if np.max(np.abs(np.asarray(m.position) - rest)) > 1e-9]
+    assert moved, "the hand never moved"
+    msgs = msgs[max(moved[0] - 1, 0):]
     assert len(msgs) >= 10, "too few states while moving"
     ratios = []
     for a, b in zip(msgs, msgs[1:], strict=False):
