@@ -58,6 +58,7 @@ setup(
     package_data={
         "afforddex_core.hand": ["configs/*.yaml"],
         "afforddex_core.data": ["*.yaml"],
+        "afforddex_core": ["checkpoints/*/*.pt", "checkpoints/*/*.md", "checkpoints/*/*.csv"],
         "afforddex_core.intention": ["data/*.yaml", "data/*.tsv"],
     },
     zip_safe=False,
@@ -71,6 +72,8 @@ setup(
             "intention = afforddex_ros.intention_node:main",
             "grasp_dispatch = afforddex_ros.grasp_dispatch:main",
             "sim_world = afforddex_ros.sim_world:main",
+            "affordance = afforddex_ros.affordance_node:main",
+            "grasp_generation = afforddex_ros.grasp_generation_node:main",
         ],
     },
 )

@@ -62,3 +62,35 @@ def _print(lines: list[str], report, errors: bool) -> None:
     if errors:
         for item, slot, want, got in report.errors:
             typer.echo(f"    line {item.line} {slot}: expected {want!r}, got {got!r}  <- {item.command}")
+
+
+@eval_app.command("models")
+def eval_models(
+    data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory"),
+    release: Path = typer.Option(Path("dataset/release"), help="the release the scenes came from (object records)"),
+    split: str = typer.Option("open_set_a", help="open_set_a | open_set_b"),
+    afm: Path = typer.Option(None, help="AFM checkpoint (default: the shipped one)"),
+    gfm: Path = typer.Option(None, help="GFM checkpoint (default: the shipped one)"),
+    language_only: Path = typer.Option(None, help="language-only GFM (default: the shipped one)"),
+    stride: int = typer.Option(2, min=1, help="every n-th unseen test object"),
+    grasps: int = typer.Option(4, min=1, help="grasps sampled per group"),
+    iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
+    out: Path = typer.Option(None, help="also write the result as JSON here"),
+    seed: int = typer.Option(0),
+) -> None:
+    """AFM Point IoU, and GFM (with and without affordance) grasps raw and optimised: penetration,
+    simulated success (both criteria), how far the optimisation moved the hand; on unseen categories."""
+    import json
+
+    from afforddex_core.eval.model_eval import EvalConfig, evaluate, table
+    from afforddex_core.model_files import shipped_dir
+
+    d = shipped_dir()
+    cfg = EvalConfig(data=str(data), release=str(release), split=split, stride=stride, grasps=grasps,
+                     iterations=iterations, seed=seed)
+    result = evaluate(cfg, afm or d / "afm.pt", {"GFM (affordance)": gfm or d / "gfm.pt",
+                                                 "GFM (language only)": language_only or d / "gfm_language_only.pt"})
+    typer.echo(table(result))
+    if out is not None:
+        out.write_text(json.dumps(result, indent=1))
+        typer.echo(f"wrote {out}")

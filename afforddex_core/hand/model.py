@@ -21,7 +21,7 @@ import trimesh
 from afforddex_core.geometry.torch_rotations import rot6d_to_matrix
 from afforddex_core.hand.config import HandConfig, HandConfigError, load_hand_config
 from afforddex_core.hand.link_geometry import LinkShape, from_description, from_mjcf_file, from_urdf_file
-from afforddex_core.hand.primitive_sdf import primitive_sdf
+from afforddex_core.hand.primitive_sdf import box_sdf, capsule_sdf, cylinder_sdf, primitive_sdf, sphere_sdf
 from afforddex_core.hand.self_collision import inscribed_spheres, sphere_pair_mask
 from afforddex_core.hand.surface import sample_link_surfaces
 from afforddex_core.robots.mjcf import to_mjcf
@@ -83,6 +83,27 @@ def _bounding_radius(kind: str, size: tuple[float, ...]) -> float:
     if kind == "cylinder":
         return float(np.hypot(size[0], size[1]))
     return float(size[0])
+
+
+def _rigid_inverse(m: torch.Tensor) -> torch.Tensor:
+    """Inverse of rigid transforms (..., 4, 4): [R^T, -R^T t]."""
+    out = m.clone()
+    rt = m[..., :3, :3].transpose(-1, -2)
+    out[..., :3, :3] = rt
+    out[..., :3, 3] = -(rt @ m[..., :3, 3:]).squeeze(-1)
+    return out
+
+
+@dataclass
+class ShapeCandidates:
+    """Per point, the hand shapes its distance is taken to (HandModel.nearest_shapes)."""
+
+    shapes: torch.Tensor  # (B, N, k) shape indices
+    links: torch.Tensor  # (B, N, k) their links
+    rotation: torch.Tensor  # (B, N, k, 3, 3) link frame -> shape frame
+    offset: torch.Tensor  # (B, N, k, 3)
+    kind: torch.Tensor  # (B, N, k) index into HandModel.shape_kinds
+    size: torch.Tensor  # (B, N, k, 3) the shape's size, zero padded
 
 
 class HandModel:
@@ -172,6 +193,9 @@ class HandModel:
         for i, s in enumerate(self.shapes):
             sizes[i, : len(s.size)] = s.size
         kinds = np.array([s.kind for s in self.shapes])
+        self.shape_kinds = tuple(sorted(set(kinds)))
+        self.shape_kind = torch.tensor([self.shape_kinds.index(k) for k in kinds], device=self.device)
+        self.shape_size = self._tensor(sizes)
         self._shape_kind_tables = [(k, torch.as_tensor(kinds == k, device=self.device),
                                     self._tensor(sizes[:, : {"box": 3, "capsule": 2, "cylinder": 2, "sphere": 1}[k]]))
                                    for k in sorted(set(kinds))]
@@ -221,7 +245,7 @@ class HandModel:
         root[:, :3, :3], root[:, :3, 3] = rot, trans
         fk = self.chain.forward_kinematics(q[:, self._to_chain])
         base = fk[self.config.root_link].get_matrix()
-        base_inv = torch.linalg.inv(base)  # express links relative to the configured root link
+        base_inv = _rigid_inverse(base)  # express links relative to the configured root link
         links = torch.stack([(base_inv @ fk[n].get_matrix()).expand(b, 4, 4) for n in self.link_names], dim=1)
         return HandPose(root=root, links=root[:, None] @ links, joints=q)
 
@@ -296,6 +320,40 @@ class HandModel:
                     exact = exact.index_put((sel.nonzero(as_tuple=True)[0],), primitive_sdf(kind, local[sel], args))
             full = full.index_put((b, g, n), exact)
         return full.min(dim=1).values
+
+    def nearest_shapes(self, pose: HandPose, points: torch.Tensor, k: int = 6) -> ShapeCandidates:
+        """The k hand shapes whose bounding spheres lie nearest each point (B, N, 3), with their
+        constant link-to-shape transforms, kinds and sizes gathered once (for signed_distance_near)."""
+        with torch.no_grad():
+            centres = (pose.links[:, self.shape_link] @ torch.linalg.inv(self.shape_inv_pose)[None])[..., :3, 3]
+            bound = torch.cdist(points.to(self.dtype), centres) - self.shape_radius  # (B, N, G)
+            shapes = bound.topk(min(k, bound.shape[-1]), dim=-1, largest=False).indices
+            inv = self.shape_inv_pose[shapes]
+            return ShapeCandidates(shapes, self.shape_link[shapes], inv[..., :3, :3], inv[..., :3, 3],
+                                   self.shape_kind[shapes], self.shape_size[shapes])
+
+    def signed_distance_near(self, pose: HandPose, points: torch.Tensor, cand: ShapeCandidates) -> torch.Tensor:
+        """Exact signed distance (B, N) of points (B, N, 3) to the hand, against only each point's candidate
+        shapes (nearest_shapes, refreshed as the hand moves): the true value wherever a candidate is the
+        nearest shape, an upper bound elsewhere. Every kind's formula runs on every pair and the pair's
+        own kind is picked: no data-dependent indexing, so the backward pass stays cheap. For optimisation."""
+        b, n, k = cand.shapes.shape
+        if points.shape != (b, n, 3) or pose.batch != b:
+            raise ValueError(f"points must be (B={pose.batch}, N={n}, 3), got {tuple(points.shape)}")
+        rows = pose.links[:, :, :3, :].reshape(b, -1, 12)
+        world = torch.gather(rows, 1, cand.links.reshape(b, -1, 1).expand(-1, -1, 12)).reshape(b, n, k, 3, 4)
+        rel = points.to(self.dtype)[:, :, None] - world[..., 3]  # (B, N, k, 3)
+        link_local = (rel[..., None, :] * world[..., :3].transpose(-1, -2)).sum(-1)  # R^T rel
+        local = (link_local[..., None, :] * cand.rotation).sum(-1) + cand.offset
+        size = cand.size
+        per_kind = {"box": lambda: box_sdf(local, size),
+                    "capsule": lambda: capsule_sdf(local, size[..., 0], size[..., 1]),
+                    "cylinder": lambda: cylinder_sdf(local, size[..., 0], size[..., 1]),
+                    "sphere": lambda: sphere_sdf(local, size[..., 0])}
+        out = torch.full((b, n, k), float("inf"), dtype=self.dtype, device=self.device)
+        for i, kind in enumerate(self.shape_kinds):
+            out = torch.where(cand.kind == i, per_kind[kind](), out)
+        return out.min(dim=-1).values
 
     def distance_to_sdf(self, pose: HandPose, sdf) -> torch.Tensor:
         """(B, P) signed distance of each hand surface point to the object of an SdfGrid (negative = inside it)."""

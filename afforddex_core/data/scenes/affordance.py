@@ -3,9 +3,13 @@ point to the hand surface; a group's map is the minimum over its grasps; Gaussia
 point's neighbours (sigma = the cloud's mean nearest-neighbour distance); then the distance is mapped to
 a value in 0..1 by
 
-    a = exp(-d / tau),  tau = 5 mm
+    a = exp(-d / tau),  tau = 15 mm
 
-(1 on the hand, 0.37 at 5 mm, 0.14 at 1 cm). tau is ours: the paper leaves the map open."""
+(1 on the hand, 0.51 at 1 cm, 0.26 at 2 cm). tau is ours: the paper leaves the map open. It is the
+scale of a finger pad: the affordance marks the region a group's hands reach, not only the few
+millimetres their samples touched (with a handful of grasps per group, tau = 5 mm gave contact-map-like
+slivers: 4 % of the points above 0.5, less predictable from the sentence than the part itself).
+a >= 0.5 is the region within 1.04 cm of the group's hands."""
 
 from __future__ import annotations
 
@@ -13,7 +17,7 @@ import numpy as np
 from scipy import sparse
 from scipy.spatial import cKDTree
 
-TAU = 0.005  # m
+TAU = 0.015  # m
 
 
 def smoothing_matrix(points: np.ndarray) -> sparse.csr_matrix:

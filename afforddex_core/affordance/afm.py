@@ -1,0 +1,85 @@
+"""Affordance Flow Matching (AFM), as in AffordDexGrasp section 3.2.
+
+Scene features come from a PointNet++ (computed once per cloud). At each flow step the noisy affordance
+and xyz are concatenated with them into affordance features (the Perceiver IO input and output arrays);
+the latent array is learned latents plus a language token (sentence features) and a direction token,
+all shifted by the time embedding; an MLP maps the decoder output to a per-point velocity. The flow
+runs on x = 2a - 1 (affordance a in [0, 1]); sampling integrates 10 Euler steps by default.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import torch
+from torch import nn
+
+from afforddex_core.nn.cloud_frame import cloud_origin
+from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
+from afforddex_core.nn.flow import euler_sample, interpolate, sample_times, velocity_target
+from afforddex_core.nn.perceiver import PerceiverIO
+from afforddex_core.nn.pointnet2 import PointNet2Config, PointNet2Segmenter, mlp
+
+
+@dataclass(frozen=True)
+class AFMConfig:
+    dim: int = 128
+    latents: int = 8
+    depth: int = 2
+    heads: int = 4
+    text_dim: int = 384
+    steps: int = 10
+    pointnet: PointNet2Config = field(default_factory=PointNet2Config)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class AffordanceFlow(nn.Module):
+    def __init__(self, cfg: AFMConfig = AFMConfig()) -> None:
+        super().__init__()
+        self.cfg = cfg
+        self.scene = PointNet2Segmenter(cfg.pointnet)
+        c = self.scene.out_features
+        self.affordance_in = mlp([c + 1 + 3, cfg.dim, cfg.dim])
+        self.latents = nn.Parameter(torch.randn(cfg.latents, cfg.dim) * 0.02)
+        self.text = nn.Sequential(nn.Linear(cfg.text_dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, cfg.dim))
+        self.direction = DirectionEmbedding(cfg.dim)
+        self.time = TimeEmbedding(cfg.dim)
+        self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads)
+        self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
+
+    def encode_scene(self, points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(local points, scene features) of clouds (B, N, 3) in the world frame."""
+        local = points - cloud_origin(points)[:, None]
+        return local, self.scene(local)
+
+    def velocity(self, local: torch.Tensor, scene: torch.Tensor, x_t: torch.Tensor, t: torch.Tensor,
+                 text: torch.Tensor, direction: torch.Tensor) -> torch.Tensor:
+        """(B, N) velocity of the noisy map x_t (B, N) at times t (B,)."""
+        time = self.time(t)[:, None]
+        features = self.affordance_in(torch.cat([scene, x_t[..., None], local], dim=-1)) + time
+        b = x_t.shape[0]
+        latents = torch.cat([self.latents.expand(b, -1, -1), self.text(text)[:, None],
+                             self.direction(direction)[:, None]], dim=1) + time
+        return self.head(self.perceiver(latents, features, features)).squeeze(-1)
+
+    def loss(self, points: torch.Tensor, affordance: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
+             generator: torch.Generator | None = None) -> torch.Tensor:
+        """The flow-matching L2 loss of a batch: points (B, N, 3), affordance (B, N) in [0, 1]."""
+        local, scene = self.encode_scene(points)
+        x1 = 2.0 * affordance - 1.0
+        x0 = torch.randn(x1.shape, generator=generator, device=x1.device, dtype=x1.dtype)
+        t = sample_times(x1.shape[0], x1.device, generator)
+        v = self.velocity(local, scene, interpolate(x0, x1, t), t, text, direction)
+        return ((v - velocity_target(x0, x1)) ** 2).mean()
+
+    @torch.no_grad()
+    def sample(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,
+               generator: torch.Generator | None = None) -> torch.Tensor:
+        """(B, N) affordance in [0, 1] for clouds (B, N, 3), sentence features (B, text_dim), one-hots (B, 6)."""
+        local, scene = self.encode_scene(points)
+        x0 = torch.randn(points.shape[:2], generator=generator, device=points.device, dtype=points.dtype)
+        x1 = euler_sample(lambda x, t: self.velocity(local, scene, x, t, text, direction), x0,
+                          steps or self.cfg.steps)
+        return ((x1 + 1.0) * 0.5).clamp(0.0, 1.0)

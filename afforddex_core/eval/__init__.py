@@ -1,0 +1,1 @@
+"""Evaluation metrics and runs: affordance IoU, penetration, hand chamfer, simulated holding."""

@@ -1,0 +1,156 @@
+"""Evaluate trained AFM and GFMs on a split's test objects of unseen categories.
+
+Affordance: Point IoU (threshold 0.5) of AFM samples against the ground truth on full 4096-point scene
+clouds, one sentence per group. Grasps: for each evaluated scene, the group of its first grasp; the
+pipeline's own AFM affordance conditions GFM; `grasps` samples per group, raw and after the
+affordance-guided optimisation; max penetration (object surface samples), simulation success (both
+criteria) and the hand chamfer moved by the optimisation. Objects are taken in name order, every
+`stride`-th, so that runs are reproducible and sized to fit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from afforddex_core.affordance.metrics import point_iou
+from afforddex_core.data.builder.rebuild import object_from_record
+from afforddex_core.data.datasets import direction_one_hot, load_scene
+from afforddex_core.data.synthesis.hold_test import HoldTester
+from afforddex_core.eval.grasp_metrics import hand_chamfer, max_penetration
+from afforddex_core.eval.sim_success import simulate
+from afforddex_core.grasp.encoding import GraspCoder
+from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
+from afforddex_core.hand.config import load_hand_config
+from afforddex_core.hand.model import HandModel
+from afforddex_core.model_files import load_model
+from afforddex_core.text import get_text_encoder
+from afforddex_core.training.data import split_objects
+
+
+@dataclass
+class EvalConfig:
+    data: str
+    release: str
+    split: str = "open_set_a"
+    stride: int = 2  # every stride-th unseen test object
+    grasps: int = 4  # samples per group
+    iterations: int = 200
+    afm_steps: int = 10
+    gfm_steps: int = 20
+    seed: int = 0
+
+
+@dataclass
+class MethodResult:
+    name: str
+    raw: dict[str, list[float]] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": []})
+    opt: dict[str, list[float]] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "moved": []})
+
+    def summary(self) -> dict[str, float]:
+        out = {}
+        for stage, d in (("raw", self.raw), ("opt", self.opt)):
+            pen = np.asarray(d["pen"])
+            out[f"{stage}_median_pen_mm"] = float(np.median(pen) * 1e3) if len(pen) else float("nan")
+            out[f"{stage}_mean_pen_mm"] = float(pen.mean() * 1e3) if len(pen) else float("nan")
+            out[f"{stage}_sim_paper_pct"] = float(100 * np.mean(d["paper"])) if d["paper"] else float("nan")
+            out[f"{stage}_sim_all6_pct"] = float(100 * np.mean(d["all6"])) if d["all6"] else float("nan")
+        if self.opt["moved"]:
+            out["opt_moved_chamfer_cm"] = float(np.mean(self.opt["moved"]) * 100)
+        out["grasps"] = len(self.raw["pen"])
+        return out
+
+
+def _scenes(cfg: EvalConfig) -> list[dict]:
+    _, _, unseen = split_objects(Path(cfg.data), cfg.split)
+    index = json.loads(Path(cfg.data, "index.json").read_text())
+    first = {}
+    for s in index:  # the first scene of each unseen test object
+        if s["object"] in unseen and s["object"] not in first and s["grasps"] > 0:
+            first[s["object"]] = s
+    return [first[o] for o in sorted(first)][:: cfg.stride]
+
+
+def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print) -> dict:
+    torch.manual_seed(cfg.seed)
+    afm, _ = load_model(afm_path)
+    nets = {name: load_model(p)[0] for name, p in gfms.items()}
+    text = get_text_encoder("minilm")
+    hand_cfg = load_hand_config("leap_right")
+    light = HandModel(dataclasses.replace(hand_cfg, surface_points=512))
+    dense = HandModel(hand_cfg)
+    coder = GraspCoder(light.lower, light.upper)
+    ocfg = dataclasses.replace(OptimizeConfig(), iterations=cfg.iterations)
+    scenes = _scenes(cfg)
+    ious: list[float] = []
+    results = {name: MethodResult(name) for name in nets}
+    gen = torch.Generator().manual_seed(cfg.seed)
+    for s in tqdm(scenes, desc="scenes"):
+        z = load_scene(str(Path(cfg.data, "scenes", f"{s['scene']}.npz")))
+        meta = z["meta"]
+        pts = torch.from_numpy(z["points"])[None]
+        # affordance IoU: one sentence per group
+        for g, group in enumerate(meta["groups"]):
+            sentence = group["sentences"][0]
+            feats = text.encode([sentence])
+            pred = afm.sample(pts, feats, direction_one_hot(group["direction"])[None], cfg.afm_steps, gen)[0]
+            ious.append(float(point_iou(pred[None], torch.from_numpy(z["affordance"][g].astype(np.float32))[None])))
+        # grasps for the group of the scene's first grasp, on the predicted affordance
+        g = int(z["grasp_group"][0])
+        group = meta["groups"][g]
+        feats, onehot = text.encode([group["sentences"][0]]), direction_one_hot(group["direction"])[None]
+        affordance = afm.sample(pts, feats, onehot, cfg.afm_steps, gen)[0]
+        record = json.loads(Path(cfg.release, "objects", f"{s['object']}.json").read_text())["object"]
+        obj = object_from_record(record)
+        scene_from_object = z["scene_from_object"].astype(np.float64)
+        surface = obj.surface(4096, seed=0)[0]
+        surface_scene = torch.tensor(surface @ scene_from_object[:3, :3].T + scene_from_object[:3, 3])
+        object_from_scene = np.linalg.inv(scene_from_object)
+        tester = HoldTester(hand_cfg, obj)
+        idx = np.round(np.linspace(0, pts.shape[1] - 1, 512)).astype(int)
+        for name, net in nets.items():
+            with torch.no_grad():
+                x, origin = net.sample(pts[:, idx], affordance[None, idx], feats, onehot, cfg.grasps, cfg.gfm_steps, gen)
+                r, t, q = coder.decode(x, origin)
+            refined = optimize_grasps(light, r, t, q, pts[0], affordance, ocfg)
+            with torch.no_grad():
+                for stage, (rr, tt, qq) in (("raw", (r, t, q)),
+                                            ("opt", (refined.rotation, refined.translation, refined.joints))):
+                    pose = dense.forward(rr.double(), tt.double(), qq.double())
+                    pen = max_penetration(dense, pose, surface_scene).numpy()
+                    sim = simulate(dense, obj, object_from_scene, rr.double().numpy(), tt.double().numpy(),
+                                   qq.double().numpy(), pen, tester)
+                    d = getattr(results[name], stage)
+                    d["pen"] += pen.tolist()
+                    d["all6"] += sim.all_six.tolist()
+                    d["paper"] += sim.paper.tolist()
+                raw_pose = dense.forward(r.double(), t.double(), q.double())
+                opt_pose = dense.forward(refined.rotation.double(), refined.translation.double(),
+                                         refined.joints.double())
+                results[name].opt["moved"] += hand_chamfer(dense, raw_pose, opt_pose).numpy().tolist()
+    return {"split": cfg.split, "scenes": len(scenes), "affordance_items": len(ious),
+            "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,
+            "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()}}
+
+
+def table(result: dict) -> str:
+    """A Markdown table of an evaluate() result."""
+    lines = [f"Open-set evaluation on `{result['split']}` unseen categories: {result['scenes']} scenes, "
+             f"AFM Point IoU (threshold {result['iou_threshold']}) {result['point_iou']:.3f} over "
+             f"{result['affordance_items']} maps", "",
+             "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
+             "sim success, all six (%) | hand moved by optimisation (cm) |", "|---|---|---|---|---|---|---|"]
+    for name, m in result["methods"].items():
+        for stage in ("raw", "opt"):
+            moved = f"{m['opt_moved_chamfer_cm']:.2f}" if stage == "opt" and "opt_moved_chamfer_cm" in m else ""
+            lines.append(f"| {name} | {'GFM' if stage == 'raw' else 'GFM + optimisation'} | "
+                         f"{m[f'{stage}_median_pen_mm']:.2f} | {m[f'{stage}_mean_pen_mm']:.2f} | "
+                         f"{m[f'{stage}_sim_paper_pct']:.1f} | {m[f'{stage}_sim_all6_pct']:.1f} | {moved} |")
+    return "\n".join(lines)

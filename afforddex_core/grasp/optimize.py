@@ -1,0 +1,163 @@
+"""Affordance-guided grasp optimisation (AffordDexGrasp section 3.4, supplement B): a test-time refinement
+of GFM's coarse grasps that lowers penetration while keeping the intention (the affordance contacts).
+
+L = 100 L_aff-dist + 10 L_aff-finger + 100 L_pen + 10 L_spen + 100 L_joint (+ 100 L_table, ours)
+
+L_aff-dist    sum over contact candidates p with d(p_coarse) < tau1 or d(p) < tau1 of d(p), where d is the
+              distance to the nearest object point of affordance > tau2, divided by the number of
+              candidates (the LEAP model has 256; a plain sum would outweigh penetration 100 to 1)
+L_aff-finger  sum over fingertips whose coarse position had d < tau3 of their displacement from it
+L_pen         sum of penetration depths of object points inside the hand (the hand's signed distance)
+L_spen        the hand's self-penetration; L_joint: distance outside the joint limits
+L_table       sum of depths of the hand's collision spheres below the table plane (z = table_z + margin)
+The penetration term looks at the cloud points nearest each hand (re-picked every 25 iterations).
+All grasps of a request are optimised together as one batch with Adam.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import fpsample
+import numpy as np
+import torch
+
+from afforddex_core.geometry.torch_rotations import matrix_to_rot6d, rot6d_to_matrix
+from afforddex_core.hand.model import HandModel, HandPose
+
+
+@dataclass(frozen=True)
+class OptimizeConfig:
+    iterations: int = 200
+    lr_translation: float = 5e-4  # m per step (Adam)
+    lr_rotation: float = 3e-3
+    lr_joints: float = 5e-3  # rad per step
+    aff_dist: float = 100.0
+    aff_finger: float = 10.0
+    pen: float = 100.0
+    spen: float = 10.0
+    joint: float = 100.0
+    table: float = 100.0
+    tau1: float = 0.02  # m: contact candidates within this of the affordance area are pulled onto it
+    tau2: float = 0.5  # affordance value that makes a point part of the area
+    tau3: float = 0.02  # m: fingertips within this of the area keep their place
+    table_z: float | None = 0.0  # m; None: no table term
+    table_margin: float = 0.003  # m
+    near_points: int = 160  # per grasp: the cloud points nearest the hand that the penetration term sees
+    shape_candidates: int = 4  # hand shapes per point for its signed distance
+    refresh_every: int = 25  # iterations between re-picking those points and shapes
+    area_points: int = 384  # the affordance area is farthest-point thinned to this many points
+
+
+@dataclass
+class OptimizedGrasps:
+    rotation: torch.Tensor  # (B, 3, 3)
+    translation: torch.Tensor  # (B, 3)
+    joints: torch.Tensor  # (B, J)
+    terms: dict[str, torch.Tensor]  # the final loss terms, (B,) each
+
+
+def _area_distance(points: torch.Tensor, area: torch.Tensor) -> torch.Tensor:
+    """(B, K) distance of points (B, K, 3) to the nearest area point (M, 3); +inf when the area is empty."""
+    if area.shape[0] == 0:
+        return torch.full(points.shape[:-1], float("inf"), dtype=points.dtype, device=points.device)
+    # |p|^2 + |a|^2 - 2 p.a by one matmul (cdist's backward is slow on CPUs); the root only of the minimum
+    sq = (points * points).sum(-1, keepdim=True) + (area * area).sum(-1) - 2.0 * points @ area.T
+    return sq.min(dim=-1).values.clamp_min(1e-12).sqrt()
+
+
+class _NearCloud:
+    """The cloud points nearest each grasp's hand and their candidate hand shapes, re-picked now and then:
+    only points near the hand can enter it, so the penetration term needs no others."""
+
+    def __init__(self, hand: HandModel, cloud: torch.Tensor, cfg: OptimizeConfig) -> None:
+        self.hand, self.cloud, self.cfg = hand, cloud, cfg
+
+    def refresh(self, pose: HandPose) -> None:
+        with torch.no_grad():
+            spheres, radii = self.hand.penetration_spheres(pose)  # a cheap proxy of the hand's volume
+            gap = (torch.cdist(self.cloud[None].expand(pose.batch, -1, -1), spheres) - radii).amin(-1)
+            k = min(self.cfg.near_points, self.cloud.shape[0])
+            self.points = self.cloud[gap.topk(k, dim=-1, largest=False).indices]  # (B, k, 3)
+            self.candidates = self.hand.nearest_shapes(pose, self.points, self.cfg.shape_candidates)
+
+    def penetration(self, pose: HandPose) -> torch.Tensor:
+        return torch.relu(-self.hand.signed_distance_near(pose, self.points, self.candidates))
+
+
+@dataclass
+class _Coarse:
+    """What the terms keep of the coarse grasp: its fingertips and which contacts and tips were near the area."""
+
+    tips: torch.Tensor  # (B, F, 3)
+    contact_near: torch.Tensor  # (B, K) bool: d(p_coarse) < tau1
+    tip_near: torch.Tensor  # (B, F) bool: d(q_coarse) < tau3
+
+
+def _thin(area: torch.Tensor, count: int) -> torch.Tensor:
+    """At most `count` farthest-point samples of the area: distances to it change by about their spacing."""
+    if area.shape[0] <= count:
+        return area
+    idx = fpsample.bucket_fps_kdline_sampling(area.detach().cpu().float().numpy(), count, h=5, start_idx=0)
+    return area[torch.as_tensor(idx.astype(np.int64), device=area.device)]
+
+
+def loss_terms(hand: HandModel, pose: HandPose, near: _NearCloud, area: torch.Tensor, coarse: _Coarse,
+               cfg: OptimizeConfig) -> dict[str, torch.Tensor]:
+    contacts, _ = hand.contact_candidates(pose)
+    d_now = _area_distance(contacts, area)
+    pulled = coarse.contact_near | (d_now < cfg.tau1)
+    tips = hand.fingertips(pose)
+    terms = {
+        "aff_dist": torch.where(pulled, d_now, torch.zeros_like(d_now)).sum(-1) / d_now.shape[-1],
+        "aff_finger": ((tips - coarse.tips).norm(dim=-1) * coarse.tip_near).sum(-1),
+        "pen": near.penetration(pose).sum(-1),
+        "spen": hand.self_penetration(pose),
+        "joint": hand.joint_limit_penalty(pose.joints),
+    }
+    if cfg.table_z is not None:
+        spheres, radii = hand.penetration_spheres(pose)
+        terms["table"] = torch.relu(cfg.table_z + cfg.table_margin - (spheres[..., 2] - radii)).sum(-1)
+    terms["total"] = sum(getattr(cfg, k) * v for k, v in terms.items())
+    return terms
+
+
+def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.Tensor, joints: torch.Tensor,
+                    cloud: torch.Tensor, affordance: torch.Tensor, cfg: OptimizeConfig = OptimizeConfig()
+                    ) -> OptimizedGrasps:
+    """Refine a batch of grasps (rotation (B, 3, 3), translation (B, 3), joints (B, J)) on one cloud
+    (N, 3) with its affordance (N,). Returns the refined grasps and their final terms."""
+    if cloud.dim() != 2 or cloud.shape[-1] != 3 or affordance.shape != cloud.shape[:1]:
+        raise ValueError(f"cloud must be (N, 3) with affordance (N,), got {tuple(cloud.shape)} and "
+                         f"{tuple(affordance.shape)}")
+    if cfg.iterations < 0:
+        raise ValueError("iterations must be >= 0")
+    dt = hand.dtype
+    cloud, affordance = cloud.to(dt), affordance.to(dt)
+    area = _thin(cloud[affordance > cfg.tau2], cfg.area_points)
+    with torch.no_grad():
+        start = hand.forward(rotation.to(dt), translation.to(dt), joints.to(dt))
+        tips = hand.fingertips(start)
+        coarse = _Coarse(tips, _area_distance(hand.contact_candidates(start)[0], area) < cfg.tau1,
+                         _area_distance(tips, area) < cfg.tau3)
+    r6 = matrix_to_rot6d(rotation.to(dt)).clone().requires_grad_(True)
+    t = translation.to(dt).clone().requires_grad_(True)
+    q = joints.to(dt).clone().requires_grad_(True)
+    optim = torch.optim.Adam([{"params": [t], "lr": cfg.lr_translation}, {"params": [r6], "lr": cfg.lr_rotation},
+                              {"params": [q], "lr": cfg.lr_joints}])
+    near = _NearCloud(hand, cloud, cfg)
+    for i in range(cfg.iterations):
+        pose = hand.forward(r6, t, q)
+        if i % cfg.refresh_every == 0:
+            near.refresh(pose)
+        terms = loss_terms(hand, pose, near, area, coarse, cfg)
+        optim.zero_grad(set_to_none=True)
+        terms["total"].sum().backward()
+        optim.step()
+    with torch.no_grad():
+        q_final = torch.maximum(torch.minimum(q, hand.upper), hand.lower)
+        rot = rot6d_to_matrix(r6)
+        pose = hand.forward(rot, t, q_final)
+        near.refresh(pose)
+        terms = loss_terms(hand, pose, near, area, coarse, cfg)
+    return OptimizedGrasps(rot.detach(), t.detach(), q_final.detach(), {k: v.detach() for k, v in terms.items()})

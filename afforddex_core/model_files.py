@@ -1,0 +1,46 @@
+"""Trained models: load AFM and GFM checkpoints, and find the shipped ones.
+
+The shipped checkpoints live in afforddex_core/checkpoints/<hand>_<split>/ (afm.pt, gfm.pt,
+gfm_language_only.pt, each with a model card); a user's own come from `afforddex train`.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import torch
+
+from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
+from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
+from afforddex_core.nn.pointnet2 import PointNet2Config, SAScale
+from afforddex_core.training import checkpoint
+
+SHIPPED = "leap_right_open_set_a"
+
+
+def shipped_dir(name: str = SHIPPED) -> Path:
+    return Path(str(resources.files("afforddex_core").joinpath("checkpoints", name)))
+
+
+def _pointnet(d: dict) -> PointNet2Config:
+    scales = tuple(tuple(SAScale(s["radius"], s["samples"], tuple(s["widths"])) for s in level)
+                   for level in d["scales"])
+    return PointNet2Config(in_features=d["in_features"], centres=tuple(d["centres"]), scales=scales,
+                           out_features=d["out_features"])
+
+
+def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[torch.nn.Module, dict]:
+    """(model in eval mode, checkpoint metadata) of an AFM or GFM checkpoint (model.pt or last.pt)."""
+    ck = checkpoint.load(Path(path))
+    cfg = dict(ck["model_config"])
+    cfg["pointnet"] = _pointnet(cfg["pointnet"])
+    if ck["kind"] == "afm":
+        model: torch.nn.Module = AffordanceFlow(AFMConfig(**cfg))
+    elif ck["kind"] == "gfm":
+        model = GraspFlow(GFMConfig(**cfg))
+    else:
+        raise ValueError(f"{path}: unknown model kind {ck['kind']!r}")
+    model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in ck["model"].items()})
+    meta = {k: v for k, v in ck.items() if k not in ("model", "optimizer")}
+    return model.to(device).eval(), meta

@@ -1,0 +1,1 @@
+"""Network building blocks in plain PyTorch: PointNet++, Perceiver IO, flow matching, embeddings."""

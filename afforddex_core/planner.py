@@ -1,0 +1,273 @@
+"""The planner facade: a scene cloud and a command (or an Instruction) -> ranked dexterous grasps.
+
+intention (parser) -> AFM (affordance per point) -> GFM (coarse grasps) -> affordance-guided optimisation
+-> ranking. score = affordance contact (mean affordance at the hand's contacts) - max penetration / 5 mm
+- 0.5 when fewer than two hand links touch the cloud - 1 when a given reachability check fails.
+Input problems raise PlanningError with the reason; degraded but usable inputs (NaN points dropped, a
+huge cloud subsampled, an unknown category) give a result whose `limitations` say so.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import fpsample
+import numpy as np
+import torch
+
+from afforddex_core.grasp.encoding import GraspCoder
+from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
+from afforddex_core.hand.config import load_hand_config
+from afforddex_core.hand.model import HandModel
+from afforddex_core.intention.instruction import UNKNOWN, Instruction
+from afforddex_core.intention.sentence import compose_sentence
+from afforddex_core.model_files import load_model, shipped_dir
+from afforddex_core.types import DexGrasp
+
+Reachability = Callable[[np.ndarray], bool]  # world_from_palm (4, 4) -> reachable by the arm
+
+
+class PlanningError(ValueError):
+    """The request cannot be planned; the message says why."""
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    afm_points: int = 4096  # the cloud is farthest-point sampled to this many points
+    gfm_points: int = 512
+    afm_steps: int = 10
+    gfm_steps: int = 20
+    num_grasps: int = 8
+    min_points: int = 64
+    max_points: int = 200_000  # larger clouds are randomly thinned to this before sampling
+    min_affordance: float = 0.5  # below this everywhere: nothing in the cloud matches the instruction
+    contact_distance: float = 0.01  # m: hand contact candidates this near the cloud count as contacts
+    penetration_scale: float = 0.005  # m of penetration that costs one unit of score
+    min_contact_links: int = 2  # fewer hand links touching the cloud costs half a unit of score
+    max_extent: float = 0.6  # m: larger clouds get a limitation (the models saw single tabletop objects)
+    min_height: float = 0.01  # m: flatter clouds hold no object
+    seed: int = 0
+    optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
+
+
+@dataclass
+class PlannedGrasp:
+    grasp: DexGrasp
+    pregrasp_joints: np.ndarray
+    score: float
+    max_penetration: float  # m, cloud points inside the hand
+    affordance_contact: float  # mean affordance at the hand's contacts, 0..1
+    reachable: bool | None = None  # None: not checked
+
+
+@dataclass
+class PlanResult:
+    instruction: Instruction
+    points: np.ndarray  # (M, 3) the cloud the models saw
+    affordance: np.ndarray  # (M,) in 0..1
+    grasps: list[PlannedGrasp]
+    timings: dict[str, float]  # seconds per stage
+    success: bool = True
+    message: str = ""
+    limitations: list[str] = field(default_factory=list)
+
+
+class GraspPlanner:
+    def __init__(self, afm: str | Path | None = None, gfm: str | Path | None = None,
+                 config: PlannerConfig = PlannerConfig(), parser=None, text_encoder=None,
+                 reachability: Reachability | None = None, device: str = "auto") -> None:
+        self.device = torch.device("cuda" if device == "auto" and torch.cuda.is_available() else
+                                   ("cpu" if device == "auto" else device))
+        self.config = config
+        self.afm, self.afm_meta = load_model(afm or shipped_dir() / "afm.pt", self.device)
+        self.gfm, self.gfm_meta = load_model(gfm or shipped_dir() / "gfm.pt", self.device)
+        if self.afm_meta["kind"] != "afm" or self.gfm_meta["kind"] != "gfm":
+            raise ValueError("the afm and gfm checkpoints are swapped or of the wrong kind")
+        hand_cfg = load_hand_config(self.gfm_meta["train_config"]["hand"])
+        self.hand = HandModel(dataclasses.replace(hand_cfg, surface_points=512), device=self.device)
+        self.coder = GraspCoder(self.hand.lower, self.hand.upper)
+        self.trained_split = self.afm_meta["train_config"]["split"]
+        if parser is None:
+            from afforddex_core.intention.offline import OfflineParser
+
+            parser = OfflineParser()
+        self.parser = parser
+        if text_encoder is None:
+            from afforddex_core.text import get_text_encoder
+
+            text_encoder = get_text_encoder(self.afm_meta.get("sentence_encoder", "minilm"))
+        self.text = text_encoder
+        self.reachability = reachability
+
+    # ----- the stages -----
+    def prepare_cloud(self, cloud: np.ndarray) -> tuple[np.ndarray, list[str]]:
+        """Finite points, thinned to afm_points by farthest-point sampling; raises PlanningError."""
+        arr = np.asarray(cloud, dtype=np.float32)
+        if arr.ndim != 2 or arr.shape[-1] != 3:
+            raise PlanningError(f"the cloud must be N x 3 points, got shape {arr.shape}")
+        notes = []
+        finite = np.isfinite(arr).all(axis=1)
+        if not finite.all():
+            notes.append(f"dropped {int((~finite).sum())} of {len(arr)} points with NaN/inf")
+            arr = arr[finite]
+        if len(arr) < self.config.min_points:
+            raise PlanningError(f"the cloud has {len(arr)} usable points; at least {self.config.min_points} "
+                                "are needed (is the object inside the fusion workspace?)")
+        if len(arr) > self.config.max_points:
+            rng = np.random.default_rng(self.config.seed)
+            notes.append(f"thinned {len(arr)} points to {self.config.max_points} at random before sampling")
+            arr = arr[rng.choice(len(arr), self.config.max_points, replace=False)]
+        if len(arr) > self.config.afm_points:
+            arr = arr[fpsample.bucket_fps_kdline_sampling(arr, self.config.afm_points, h=7, start_idx=0)]
+        height = float(arr[:, 2].max() - arr[:, 2].min())
+        if height < self.config.min_height:
+            raise PlanningError(f"the cloud is flat ({height * 1e3:.1f} mm high): no object stands on the table "
+                                "(the fused cloud's z is up, the table top cut away)")
+        extent = float(np.max(arr.max(0) - arr.min(0)))
+        if extent > self.config.max_extent:
+            notes.append(f"the cloud spans {extent:.2f} m; the models were trained on single tabletop objects "
+                         f"(crop the cloud to the object for best results)")
+        return arr, notes
+
+    def instruction_for(self, instruction: Instruction | None, command: str | None,
+                        world_from_camera: np.ndarray | None = None, image=None) -> Instruction:
+        if command and command.strip():
+            try:
+                if image is not None and hasattr(self.parser, "parse_with_image"):
+                    return self.parser.parse_with_image(command, image, world_from_camera)
+                return self.parser.parse(command, world_from_camera)
+            except ValueError as e:
+                raise PlanningError(f"could not parse the command: {e}") from e
+        if instruction is None:
+            raise PlanningError("neither a command nor an instruction was given")
+        if not instruction.sentence:
+            if instruction.category == UNKNOWN and instruction.part == UNKNOWN:
+                raise PlanningError("the instruction has no sentence, category or part to guide the models")
+            instruction = dataclasses.replace(instruction, sentence=compose_sentence(
+                instruction.category, instruction.intention, instruction.part, instruction.direction))
+        return instruction
+
+    def _condition(self, instruction: Instruction, count: int) -> tuple[torch.Tensor, torch.Tensor]:
+        text = self.text.encode([instruction.sentence]).to(self.device).expand(count, -1)
+        direction = torch.from_numpy(instruction.direction_one_hot).to(self.device)[None].expand(count, -1)
+        return text, direction
+
+    def affordance(self, points: np.ndarray, instruction: Instruction) -> np.ndarray:
+        text, direction = self._condition(instruction, 1)
+        gen = torch.Generator(device=self.device).manual_seed(self.config.seed)
+        pts = torch.from_numpy(points).to(self.device)[None]
+        return self.afm.sample(pts, text, direction, self.config.afm_steps, gen)[0].cpu().numpy()
+
+    # ----- the facade -----
+    def plan(self, cloud: np.ndarray, instruction: Instruction | None = None, command: str | None = None,
+             num_grasps: int = 0, world_from_camera: np.ndarray | None = None, image=None) -> PlanResult:
+        timings: dict[str, float] = {}
+        clock = time.perf_counter()
+
+        def lap(name: str) -> None:
+            nonlocal clock
+            now = time.perf_counter()
+            timings[name] = now - clock
+            clock = now
+
+        count = num_grasps or self.config.num_grasps
+        if not 1 <= count <= 256:
+            raise PlanningError(f"num_grasps must be 1..256, got {count}")
+        points, limitations = self.prepare_cloud(cloud)
+        lap("prepare")
+        instruction = self.instruction_for(instruction, command, world_from_camera, image)
+        limitations += self._category_notes(instruction)
+        lap("intention")
+        with torch.inference_mode():
+            affordance = self.affordance(points, instruction)
+        lap("afm")
+        result = PlanResult(instruction, points, affordance, [], timings, limitations=limitations)
+        return self.grasps_for(result, count, clock)
+
+    def grasps_for(self, result: PlanResult, count: int, clock: float | None = None) -> PlanResult:
+        """GFM, optimisation and ranking on a result that holds the cloud, its affordance and the instruction
+        (from plan(), or from the affordance service); fills result.grasps, success, message, timings."""
+        timings = result.timings
+        clock = time.perf_counter() if clock is None else clock
+
+        def lap(name: str) -> None:
+            nonlocal clock
+            now = time.perf_counter()
+            timings[name] = now - clock
+            clock = now
+
+        points, affordance, instruction = result.points, result.affordance, result.instruction
+        if points.shape[0] != affordance.shape[0]:
+            raise PlanningError(f"{points.shape[0]} points but {affordance.shape[0]} affordance values")
+        if float(affordance.max(initial=0.0)) < self.config.min_affordance:
+            result.success = False
+            result.message = (f"no region of the cloud matches '{instruction.sentence}' (highest affordance "
+                              f"{affordance.max(initial=0.0):.2f} < {self.config.min_affordance}): is the object "
+                              "in the cloud?")
+            return result
+        with torch.inference_mode():
+            rotation, translation, joints = self._coarse(points, affordance, instruction, count)
+        lap("gfm")
+        cloud_t = torch.from_numpy(np.ascontiguousarray(points, dtype=np.float32)).to(self.device)
+        aff_t = torch.from_numpy(np.ascontiguousarray(affordance, dtype=np.float32)).to(self.device)
+        refined = optimize_grasps(self.hand, rotation, translation, joints, cloud_t, aff_t, self.config.optimize)
+        lap("optimize")
+        result.grasps = self._rank(refined.rotation, refined.translation, refined.joints, cloud_t, aff_t)
+        lap("rank")
+        result.success = True
+        result.message = f"{len(result.grasps)} grasps for '{instruction.sentence}'"
+        return result
+
+    def _coarse(self, points, affordance, instruction, count):
+        idx = fpsample.bucket_fps_kdline_sampling(points, min(self.config.gfm_points, len(points)), h=5, start_idx=0)
+        pts = torch.from_numpy(points[idx]).to(self.device)[None]
+        aff = torch.from_numpy(affordance[idx]).to(self.device)[None]
+        text, direction = self._condition(instruction, 1)
+        gen = torch.Generator(device=self.device).manual_seed(self.config.seed + 1)
+        x, origin = self.gfm.sample(pts, aff, text, direction, count, self.config.gfm_steps, gen)
+        return self.coder.decode(x, origin)
+
+    def _rank(self, rotation, translation, joints, cloud, affordance) -> list[PlannedGrasp]:
+        cfg = self.config
+        with torch.no_grad():
+            pose = self.hand.forward(rotation, translation, joints)
+            depth = torch.relu(-self.hand.signed_distance(pose, cloud)).amax(-1)
+            contacts, _ = self.hand.contact_candidates(pose)
+            d, nearest = torch.cdist(contacts, cloud[None].expand(len(contacts), -1, -1)).min(-1)
+            touching = d < cfg.contact_distance
+            values = affordance[nearest] * touching
+            contact = torch.where(touching.any(-1), values.sum(-1) / touching.sum(-1).clamp_min(1),
+                                  torch.zeros_like(depth))
+            n_links = [int(torch.unique(self.hand.contact_link[row]).numel()) for row in touching]
+        out = []
+        for i in range(len(rotation)):
+            r, t, q = (rotation[i].cpu().double().numpy(), translation[i].cpu().double().numpy(),
+                       joints[i].cpu().double().numpy())
+            u, _, vt = np.linalg.svd(r)  # re-orthonormalise float32 round-off
+            r = u @ vt
+            reachable = None
+            if self.reachability is not None:
+                pose4 = np.eye(4)
+                pose4[:3, :3], pose4[:3, 3] = r, t
+                reachable = bool(self.reachability(pose4))
+            score = (float(contact[i]) - float(depth[i]) / cfg.penetration_scale
+                     - (0.5 if n_links[i] < cfg.min_contact_links else 0.0) - (1.0 if reachable is False else 0.0))
+            grasp = DexGrasp(self.hand.name, r, t, q, self.hand.joint_names)
+            out.append(PlannedGrasp(grasp, 0.5 * q, score, float(depth[i]), float(contact[i]), reachable))
+        return sorted(out, key=lambda g: -g.score)
+
+    def _category_notes(self, instruction: Instruction) -> list[str]:
+        from afforddex_core.data.objects.catalog import category_names
+        from afforddex_core.data.splits import unseen_categories
+
+        if instruction.category == UNKNOWN:
+            return ["the command names no category the parser knows; the sentence alone guides the models"]
+        if instruction.category not in category_names():
+            return [f"'{instruction.category}' is not a dataset category; the models generalise from the sentence"]
+        if self.trained_split != "close_set" and instruction.category in unseen_categories(self.trained_split):
+            return [f"'{instruction.category}' was not seen in training ({self.trained_split}): open-set"]
+        return []

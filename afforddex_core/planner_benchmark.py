@@ -1,0 +1,40 @@
+"""The planner benchmark: PlanGrasp's work (intention, AFM, GFM, optimisation, ranking) timed per stage."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import torch
+
+from afforddex_core.data.objects.catalog import sample_object
+from afforddex_core.planner import GraspPlanner
+
+COMMANDS = ("use the mug by its handle", "hold the mug from above", "hand over the mug",
+            "lift the mug from the left by its body")
+
+
+def _cloud(points: int, index: int) -> np.ndarray:
+    pts, _, _ = sample_object("mug", index, seed=0).surface(points, seed=index)
+    return (pts - np.array([0.0, 0.0, pts[:, 2].min()]) + np.array([0.5, 0.0, 0.0])).astype(np.float32)
+
+
+def run(planner: GraspPlanner, calls: int, grasps: int, points: int) -> Iterator[str]:
+    clouds = [_cloud(points, i) for i in range(4)]
+    planner.plan(clouds[0], command=COMMANDS[0], num_grasps=grasps)  # warm-up: caches, lazy imports
+    rows: list[dict[str, float]] = []
+    for i in range(calls):
+        start = time.perf_counter()
+        result = planner.plan(clouds[i % 4], command=COMMANDS[i % len(COMMANDS)], num_grasps=grasps)
+        total = time.perf_counter() - start
+        rows.append({**result.timings, "total": total})
+    stages = list(rows[0])
+    yield (f"PlanGrasp work: {grasps} grasps, {points}-point cloud, AFM {planner.config.afm_steps} steps, "
+           f"GFM {planner.config.gfm_steps} steps, {planner.config.optimize.iterations} optimisation iterations; "
+           f"{calls} calls on {torch.get_num_threads()} CPU threads"
+           + (f" ({torch.cuda.get_device_name()})" if planner.device.type == "cuda" else ""))
+    yield f"{'stage':<10} {'median s':>9} {'p90 s':>9}"
+    for s in stages:
+        v = np.array([r.get(s, 0.0) for r in rows])
+        yield f"{s:<10} {np.median(v):9.3f} {np.percentile(v, 90):9.3f}"

@@ -1,0 +1,53 @@
+"""What a training run is: the model, the data, the schedule. Defaults are the paper's schedule
+(Adam 2e-4 -> 2e-5 cosine, weight decay 5e-6; AFM batch 16, GFM batch 64) with epochs sized so that a
+shipped model trains in about an hour on two CPU cores; `--epochs` sets a longer GPU schedule."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+MODELS = ("afm", "gfm")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    model: str  # afm | gfm
+    data: str  # a rebuilt scene directory (index.json + scenes/)
+    out: str  # run directory: checkpoints, metrics.csv, card.md
+    split: str = "open_set_a"
+    epochs: int = 4
+    batch: int = 16
+    lr: float = 2e-4
+    lr_min: float = 2e-5
+    weight_decay: float = 5e-6
+    points: int = 1024  # AFM: scene points per sample; GFM: object points
+    use_affordance: bool = True  # GFM only: False = the language-only ablation
+    hand: str = "leap_right"
+    seed: int = 0
+    workers: int = 0
+    limit: int = 0  # use at most this many training items (0 = all): quick runs and tests
+    val_items: int = 256  # validation items evaluated each epoch
+    device: str = "auto"  # auto | cpu | cuda[:k]
+
+    def __post_init__(self) -> None:
+        if self.model not in MODELS:
+            raise ValueError(f"model must be one of {MODELS}, got {self.model!r}")
+        for name in ("epochs", "batch", "points"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not (self.lr > 0 and 0 <= self.lr_min <= self.lr):
+            raise ValueError("need lr > 0 and 0 <= lr_min <= lr")
+        if not Path(self.data, "index.json").is_file():
+            raise FileNotFoundError(f"{self.data} has no index.json: build and rebuild a dataset first "
+                                    "(`afforddex data build`, `afforddex data rebuild`)")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def defaults_for(model: str) -> dict:
+    """The per-model defaults that differ from TrainConfig's."""
+    return {"afm": {"batch": 16, "points": 1024, "epochs": 4},
+            "gfm": {"batch": 64, "points": 512, "epochs": 12}}[model]

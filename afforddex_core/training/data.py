@@ -1,0 +1,113 @@
+"""Training items for AFM and GFM from a rebuilt scene directory, split by objects.
+
+AFM items: a random subset of `points` scene points (fixed per item for validation), the sentence, the
+direction one-hot and the group's affordance there. GFM items: `points` evenly strided points of the
+whole scene cloud (object and support, as the planner sees a fused cloud), the group's affordance on
+them, the sentence, the direction and the grasp. The validation set is the split's test objects of
+seen categories; the unseen categories' objects are never loaded in training.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from afforddex_core.data.datasets import direction_one_hot, load_scene
+from afforddex_core.data.splits import Split, make_split
+
+
+def dataset_split(root: Path, split: str) -> tuple[Split, list[dict]]:
+    index = json.loads(Path(root, "index.json").read_text())
+    objects = sorted({(s["category"], int(s["object"].rsplit("_", 1)[1])) for s in index})
+    return make_split(split, objects), index
+
+
+def data_hash(root: Path) -> str:
+    """sha1 of the scene index: a checkpoint names the exact scenes it was trained on."""
+    return hashlib.sha1(Path(root, "index.json").read_bytes()).hexdigest()
+
+
+def split_objects(root: Path, split: str) -> tuple[set[str], set[str], set[str]]:
+    """(train, validation = seen test objects, unseen test objects) object names."""
+    sp, index = dataset_split(root, split)
+    categories = {s["object"]: s["category"] for s in index}
+    unseen = set(sp.unseen)
+    val = {o for o in sp.test if categories.get(o) not in unseen}
+    return set(sp.train), val, {o for o in sp.test if categories.get(o) in unseen}
+
+
+class _Scenes(Dataset):
+    def __init__(self, root: Path, objects: set[str], points: int, seed: int = 0, fixed: bool = False) -> None:
+        self.root, self.points, self.seed, self.fixed = Path(root), points, seed, fixed
+        index = json.loads((self.root / "index.json").read_text())
+        self.scenes = [s for s in index if s["object"] in objects]
+        self.items = [item for s in self.scenes for item in self._items(s)]
+        self.epoch = 0
+
+    def _items(self, scene: dict) -> list[tuple]:
+        raise NotImplementedError
+
+    def _scene(self, name: str) -> dict:
+        return load_scene(str(self.root / "scenes" / f"{name}.npz"))
+
+    def _rng(self, i: int) -> np.random.Generator:
+        return np.random.default_rng([self.seed, i] if self.fixed else [self.seed, self.epoch, i])
+
+    def sentences(self) -> list[str]:
+        out = []
+        for s in self.scenes:
+            for g in self._scene(s["scene"])["meta"]["groups"]:
+                out += g["sentences"]
+        return out
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+
+class AffordanceItems(_Scenes):
+    def _items(self, scene: dict) -> list[tuple]:
+        return [(scene["scene"], g, k) for g, n in enumerate(scene["sentences"]) for k in range(n)]
+
+    def __getitem__(self, i: int) -> dict:
+        name, g, k = self.items[i]
+        z = self._scene(name)
+        n = len(z["points"])
+        pick = self._rng(i).choice(n, size=self.points, replace=n < self.points)
+        group = z["meta"]["groups"][g]
+        return {"points": torch.from_numpy(z["points"][pick]),
+                "affordance": torch.from_numpy(z["affordance"][g][pick].astype(np.float32)),
+                "text": group["sentences"][k], "direction": direction_one_hot(group["direction"])}
+
+
+class GraspItems(_Scenes):
+    def _items(self, scene: dict) -> list[tuple]:
+        return [(scene["scene"], k) for k in range(scene["grasps"])]
+
+    def __getitem__(self, i: int) -> dict:
+        name, k = self.items[i]
+        z = self._scene(name)
+        n = len(z["points"])
+        offset = int(self._rng(i).integers(max(n // self.points, 1)))
+        pick = (np.arange(self.points) * max(n // self.points, 1) + offset) % n
+        g = int(z["grasp_group"][k])
+        group = z["meta"]["groups"][g]
+        sentences = group["sentences"]
+        pose = torch.from_numpy(z["hand_pose"][k])
+        return {"points": torch.from_numpy(z["points"][pick]),
+                "affordance": torch.from_numpy(z["affordance"][g][pick].astype(np.float32)),
+                "text": sentences[int(self._rng(i).integers(len(sentences)))],
+                "direction": direction_one_hot(group["direction"]),
+                "rotation": pose[:3, :3], "translation": pose[:3, 3], "joints": torch.from_numpy(z["joints"][k])}
+
+
+def collate(items: list[dict]) -> dict:
+    out = {}
+    for key in items[0]:
+        values = [it[key] for it in items]
+        out[key] = values if isinstance(values[0], str) else torch.stack(values)
+    return out

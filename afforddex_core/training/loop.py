@@ -1,0 +1,159 @@
+"""The training loop: one process, or one per device under torchrun (DistributedDataParallel).
+
+Each epoch: shuffled batches with a progress bar, then validation on a fixed set; the metrics go to
+metrics.csv (one row per epoch) and `last.pt` is written, so an interrupted run resumes at the next
+epoch with `resume=True`. At the end `model.pt` (inference weights) and a model card are written.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import time
+from pathlib import Path
+
+import torch
+import torch.distributed as dist
+from torch import nn
+from torch.utils.data import DataLoader, DistributedSampler, RandomSampler, Subset
+from tqdm import tqdm
+
+from afforddex_core.training import checkpoint
+from afforddex_core.training.config import TrainConfig
+from afforddex_core.training.data import collate, data_hash, split_objects
+from afforddex_core.training.sentences import SentenceTable
+from afforddex_core.training.tasks import Task, make_datasets, make_task
+
+
+class _LossNet(nn.Module):
+    """Wraps the model so that DDP sees the loss computation as forward()."""
+
+    def __init__(self, task: Task) -> None:
+        super().__init__()
+        self.inner, self.task = task.model, task
+
+    def forward(self, batch: dict, generator: torch.Generator) -> dict[str, torch.Tensor]:
+        return self.task.loss(batch, self.inner, generator)
+
+
+def pick_device(spec: str, local_rank: int = 0) -> torch.device:
+    if spec == "auto":
+        return torch.device(f"cuda:{local_rank}") if torch.cuda.is_available() else torch.device("cpu")
+    return torch.device(spec)
+
+
+def _distributed() -> tuple[int, int, int]:
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    if world > 1 and not dist.is_initialized():
+        dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
+    return (dist.get_rank(), world, int(os.environ.get("LOCAL_RANK", "0"))) if world > 1 else (0, 1, 0)
+
+
+def cosine_lr(cfg: TrainConfig, step: int, total: int) -> float:
+    return cfg.lr_min + 0.5 * (cfg.lr - cfg.lr_min) * (1.0 + math.cos(math.pi * min(step / max(total, 1), 1.0)))
+
+
+def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
+    """Train to the end of cfg.epochs; returns the final metrics."""
+    rank, world, local_rank = _distributed()
+    device = pick_device(cfg.device, local_rank)
+    out = Path(cfg.out)
+    train_objs, val_objs, _ = split_objects(Path(cfg.data), cfg.split)
+    if not train_objs:
+        raise ValueError(f"split {cfg.split} has no training objects in {cfg.data}")
+    torch.manual_seed(cfg.seed)
+    train_set, val_set = make_datasets(cfg, train_objs, val_objs)
+    sentences = SentenceTable(train_set.sentences() + val_set.sentences(), cache=out if rank == 0 else None)
+    task = make_task(cfg, sentences)
+    task.model.to(device)
+    if hasattr(task, "to"):
+        task.to(device)
+    if cfg.limit:
+        train_set = Subset(train_set, range(min(cfg.limit, len(train_set))))
+    val_subset = Subset(val_set, range(min(cfg.val_items, len(val_set))))
+    net = _LossNet(task)
+    if world > 1:
+        net = nn.parallel.DistributedDataParallel(net, device_ids=[device.index] if device.type == "cuda" else None)
+    optim = torch.optim.Adam(task.model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    sampler = DistributedSampler(train_set, world, rank, seed=cfg.seed) if world > 1 else RandomSampler(
+        train_set, generator=torch.Generator().manual_seed(cfg.seed))
+    loader = DataLoader(train_set, batch_size=cfg.batch, sampler=sampler, collate_fn=collate,
+                        num_workers=cfg.workers, drop_last=len(train_set) >= cfg.batch * world)
+    total_steps = cfg.epochs * len(loader)
+    start_epoch, step, seconds, metrics = 0, 0, 0.0, {}
+    if resume and (out / "last.pt").is_file():
+        ck = checkpoint.load(out / "last.pt")
+        if ck.get("data_hash") != data_hash(Path(cfg.data)):
+            raise ValueError(f"{out}/last.pt was trained on other data; start a new run directory")
+        task.model.load_state_dict(ck["model"])
+        optim.load_state_dict(ck["optimizer"])
+        start_epoch, step, seconds, metrics = ck["epoch"], ck["step"], ck["seconds"], ck.get("metrics", {})
+        if rank == 0:
+            log(f"resuming {cfg.model} at epoch {start_epoch + 1}/{cfg.epochs}")
+    generator = torch.Generator(device=device).manual_seed(cfg.seed * 1000 + rank)
+    for epoch in range(start_epoch, cfg.epochs):
+        started = time.perf_counter()
+        if world > 1:
+            sampler.set_epoch(epoch)
+        (train_set.dataset if isinstance(train_set, Subset) else train_set).epoch = epoch
+        task.model.train()
+        running = []
+        bar = tqdm(loader, desc=f"{cfg.model} epoch {epoch + 1}/{cfg.epochs}", disable=rank != 0, leave=False)
+        for batch in bar:
+            for g in optim.param_groups:
+                g["lr"] = cosine_lr(cfg, step, total_steps)
+            terms = net(batch, generator)
+            optim.zero_grad(set_to_none=True)
+            terms["total"].backward()
+            optim.step()
+            step += 1
+            running.append(float(terms["total"].detach()))
+            bar.set_postfix(loss=f"{sum(running[-20:]) / len(running[-20:]):.4f}")
+        seconds += time.perf_counter() - started
+        if rank == 0:
+            metrics = {"epoch": epoch + 1, "step": step, "train_loss": sum(running) / max(len(running), 1),
+                       **{f"val_{k}": v for k, v in _validate(task, val_subset, cfg).items()},
+                       "lr": cosine_lr(cfg, step, total_steps), "seconds": round(seconds, 1)}
+            _log_csv(out / "metrics.csv", metrics)
+            log("  ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in metrics.items()))
+            state = {"format": checkpoint.FORMAT, "kind": cfg.model, "model": task.model.state_dict(),
+                     "optimizer": optim.state_dict(), "epoch": epoch + 1, "step": step, "seconds": seconds,
+                     "model_config": task.model_config(), "train_config": cfg.to_dict(),
+                     "data_hash": data_hash(Path(cfg.data)), "metrics": metrics, "sentence_encoder": "minilm"}
+            checkpoint.save_atomic(state, out / "last.pt")
+        if world > 1:
+            dist.barrier()
+    if rank == 0:
+        final = checkpoint.load(out / "last.pt")
+        checkpoint.save_atomic(checkpoint.inference_state(final), out / "model.pt")
+    if world > 1:
+        dist.destroy_process_group()
+    return metrics
+
+
+@torch.no_grad()
+def _validate(task: Task, items, cfg: TrainConfig) -> dict[str, float]:
+    if len(items) == 0:
+        return {}
+    task.model.eval()
+    generator = torch.Generator(device=next(task.model.parameters()).device).manual_seed(12345)
+    sums: dict[str, float] = {}
+    count = 0
+    for batch in DataLoader(items, batch_size=cfg.batch, collate_fn=collate):
+        n = len(batch["text"])
+        for k, v in task.validate(batch, generator).items():
+            sums[k] = sums.get(k, 0.0) + v * n
+        count += n
+    task.model.train()
+    return {k: v / count for k, v in sums.items()}
+
+
+def _log_csv(path: Path, row: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    new = not path.exists()
+    with path.open("a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(row))
+        if new:
+            w.writeheader()
+        w.writerow(row)

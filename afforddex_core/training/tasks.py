@@ -1,0 +1,106 @@
+"""The model-specific half of training: build the model, the loss of a batch, the validation metrics."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
+from afforddex_core.affordance.metrics import point_iou
+from afforddex_core.grasp.encoding import GraspCoder
+from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
+from afforddex_core.grasp.losses import gfm_losses
+from afforddex_core.hand.config import load_hand_config
+from afforddex_core.hand.model import HandModel
+from afforddex_core.nn.flow import interpolate, one_step_estimate, sample_times
+from afforddex_core.training.config import TrainConfig
+from afforddex_core.training.data import AffordanceItems, GraspItems, _Scenes
+from afforddex_core.training.sentences import SentenceTable
+
+LOSS_HAND_POINTS = 256  # hand surface samples for the chamfer loss
+
+
+class Task:
+    model: nn.Module
+
+    def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
+        self.cfg, self.sentences = cfg, sentences
+
+    def loss(self, batch: dict, model: nn.Module, generator: torch.Generator) -> dict[str, torch.Tensor]:
+        raise NotImplementedError
+
+    @torch.no_grad()
+    def validate(self, batch: dict, generator: torch.Generator) -> dict[str, float]:
+        raise NotImplementedError
+
+    def model_config(self) -> dict:
+        return self.model.cfg.to_dict()
+
+    def _text(self, batch: dict, device: torch.device) -> torch.Tensor:
+        return self.sentences(batch["text"]).to(device)
+
+
+class AFMTask(Task):
+    def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
+        super().__init__(cfg, sentences)
+        self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1]))
+
+    def loss(self, batch, model, generator):
+        dev = next(model.parameters()).device
+        loss = model.loss(batch["points"].to(dev), batch["affordance"].to(dev), self._text(batch, dev),
+                          batch["direction"].to(dev), generator)
+        return {"total": loss}
+
+    def validate(self, batch, generator):
+        dev = next(self.model.parameters()).device
+        gt = batch["affordance"].to(dev)
+        loss = self.model.loss(batch["points"].to(dev), gt, self._text(batch, dev), batch["direction"].to(dev),
+                               generator)
+        pred = self.model.sample(batch["points"].to(dev), self._text(batch, dev), batch["direction"].to(dev),
+                                 generator=generator)
+        return {"loss": float(loss), "point_iou": float(point_iou(pred, gt).mean())}
+
+
+class GFMTask(Task):
+    def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
+        super().__init__(cfg, sentences)
+        self.model = GraspFlow(GFMConfig(text_dim=sentences.features.shape[1], use_affordance=cfg.use_affordance))
+        hand_cfg = load_hand_config(cfg.hand)
+        self.hand = HandModel(dataclasses.replace(hand_cfg, surface_points=LOSS_HAND_POINTS))
+        self.coder = GraspCoder(self.hand.lower, self.hand.upper)
+
+    def to(self, device: torch.device) -> None:
+        self.hand = HandModel(self.hand.config, device=device)
+        self.coder = GraspCoder(self.hand.lower, self.hand.upper)
+
+    def _terms(self, batch, model, generator):
+        dev = next(model.parameters()).device
+        origin, context = model.context(batch["points"].to(dev), batch["affordance"].to(dev),
+                                        self._text(batch, dev), batch["direction"].to(dev))
+        x1 = self.coder.encode(batch["rotation"].to(dev), batch["translation"].to(dev), batch["joints"].to(dev),
+                               origin)
+        x0 = torch.randn(x1.shape, generator=generator, device=dev)
+        t = sample_times(x1.shape[0], dev, generator)
+        x_t = interpolate(x0, x1, t)
+        estimate = one_step_estimate(x_t, t, model.velocity(context, x_t, t))
+        return gfm_losses(self.hand, self.coder, estimate, x1, origin)
+
+    def loss(self, batch, model, generator):
+        return self._terms(batch, model, generator)
+
+    def validate(self, batch, generator):
+        return {k: float(v) for k, v in self._terms(batch, self.model, generator).items()}
+
+
+def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Scenes, _Scenes]:
+    """(training items, validation items, fixed subsets)."""
+    kind = AffordanceItems if cfg.model == "afm" else GraspItems
+    return (kind(Path(cfg.data), train, cfg.points, cfg.seed),
+            kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True))
+
+
+def make_task(cfg: TrainConfig, sentences: SentenceTable) -> Task:
+    return (AFMTask if cfg.model == "afm" else GFMTask)(cfg, sentences)

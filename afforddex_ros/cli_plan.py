@@ -1,0 +1,85 @@
+"""`afforddex plan` and `afforddex bench plan`: the planner from the command line."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks that print figures.")
+
+
+def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int, gfm_steps: int, seed: int):
+    import dataclasses
+
+    from afforddex_core.planner import GraspPlanner, PlannerConfig
+
+    cfg = PlannerConfig(afm_steps=afm_steps, gfm_steps=gfm_steps, seed=seed)
+    cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations))
+    return GraspPlanner(afm, gfm, cfg)
+
+
+def plan(
+    cloud: Path = typer.Option(..., help="scene cloud: .npy (N x 3), .npz (points), .ply or .pcd; world frame, z up"),
+    command: str = typer.Option(..., help='what to do, e.g. "use the mug by its handle"'),
+    grasps: int = typer.Option(8, min=1, max=256, help="how many grasps"),
+    png: Path = typer.Option(Path("plan.png"), help="where to draw the affordance and the best grasps"),
+    json_out: Path = typer.Option(None, "--json", help="also write the grasps as JSON"),
+    afm: Path = typer.Option(None, help="AFM checkpoint (default: the shipped one)"),
+    gfm: Path = typer.Option(None, help="GFM checkpoint (default: the shipped one)"),
+    iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
+    seed: int = typer.Option(0),
+) -> None:
+    """Plan grasps for a command on a cloud; print them and draw a PNG."""
+    from afforddex_core.perception.cloud_files import read_cloud
+    from afforddex_core.planner import PlanningError
+    from afforddex_core.render.plan_png import plan_png
+
+    try:
+        points = read_cloud(cloud)
+        planner = _planner(afm, gfm, iterations, 10, 20, seed)
+        result = planner.plan(points, command=command, num_grasps=grasps)
+    except (PlanningError, ValueError, FileNotFoundError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from err
+    ins = result.instruction
+    typer.echo(f"instruction: {ins.sentence}  (category {ins.category}, part {ins.part}, "
+               f"direction {ins.direction or '-'})")
+    for note in result.limitations:
+        typer.echo(f"note: {note}")
+    typer.echo("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in result.timings.items()))
+    if not result.success:
+        typer.echo(f"no grasps: {result.message}", err=True)
+        raise typer.Exit(1)
+    typer.echo(f"{'rank':>4} {'score':>7} {'pen mm':>7} {'aff':>5}  position (m)")
+    for i, g in enumerate(result.grasps):
+        x, y, z = g.grasp.translation
+        typer.echo(f"{i + 1:>4} {g.score:7.3f} {g.max_penetration * 1e3:7.2f} {g.affordance_contact:5.2f}  "
+                   f"({x:.3f}, {y:.3f}, {z:.3f})")
+    hands = [(g.grasp.rotation, g.grasp.translation, g.grasp.joints) for g in result.grasps]
+    plan_png(png, result.points, result.affordance, hands, planner.hand, ins.sentence)
+    typer.echo(f"wrote {png}")
+    if json_out is not None:
+        json_out.write_text(json.dumps([{
+            "hand": g.grasp.hand, "rotation": g.grasp.rotation.tolist(), "translation": g.grasp.translation.tolist(),
+            "joint_names": list(g.grasp.joint_names), "joint_positions": g.grasp.joints.tolist(),
+            "pregrasp_joint_positions": g.pregrasp_joints.tolist(), "score": g.score,
+            "max_penetration": g.max_penetration, "affordance_contact": g.affordance_contact}
+            for g in result.grasps], indent=1))
+        typer.echo(f"wrote {json_out}")
+
+
+@bench_app.command("plan")
+def bench_plan(
+    calls: int = typer.Option(20, min=1, help="timed PlanGrasp calls"),
+    grasps: int = typer.Option(8, min=1), points: int = typer.Option(4096, min=256),
+    afm_steps: int = typer.Option(10, min=1), gfm_steps: int = typer.Option(20, min=1),
+    iterations: int = typer.Option(200, min=0),
+    afm: Path = typer.Option(None), gfm: Path = typer.Option(None),
+) -> None:
+    """Time the planner (in process, as the PlanGrasp service runs it) per stage: median and p90."""
+    from afforddex_core.planner_benchmark import run
+
+    for line in run(_planner(afm, gfm, iterations, afm_steps, gfm_steps, 0), calls, grasps, points):
+        typer.echo(line)

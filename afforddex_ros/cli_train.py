@@ -1,0 +1,99 @@
+"""`afforddex train afm|gfm`: train a model on a rebuilt dataset (resumable; torchrun for several GPUs)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import typer
+
+train_app = typer.Typer(no_args_is_help=True, help="Train AFM or GFM on a rebuilt scene directory.")
+
+
+def _without_nproc(argv: list[str]) -> list[str]:
+    out, skip = [], False
+    for a in argv:
+        if skip:
+            skip = False
+        elif a == "--nproc":
+            skip = True
+        elif not a.startswith("--nproc="):
+            out.append(a)
+    return out
+
+
+def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int, points: int, lr: float,
+         lr_min: float, weight_decay: float, seed: int, workers: int, limit: int, device: str, resume: bool,
+         nproc: int, threads: int, use_affordance: bool = True) -> None:
+    from afforddex_core.training.config import TrainConfig, defaults_for
+
+    d = defaults_for(model)
+    if nproc > 1 and "WORLD_SIZE" not in os.environ:  # relaunch ourselves under torchrun
+        args = _without_nproc(sys.argv[1:])
+        cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", f"--nproc_per_node={nproc}",
+               "-m", "afforddex_ros.cli", *args]
+        raise typer.Exit(subprocess.call(cmd))
+    if threads:
+        import torch
+
+        torch.set_num_threads(threads)
+    try:
+        cfg = TrainConfig(model=model, data=str(data), out=str(out), split=split, epochs=epochs or d["epochs"],
+                          batch=batch or d["batch"], points=points or d["points"], lr=lr, lr_min=lr_min,
+                          weight_decay=weight_decay, seed=seed, workers=workers, limit=limit, device=device,
+                          use_affordance=use_affordance)
+    except (ValueError, FileNotFoundError) as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
+    from afforddex_core.training.cards import write_card
+    from afforddex_core.training.loop import train
+
+    metrics = train(cfg, resume=resume, log=typer.echo)
+    if int(os.environ.get("RANK", "0")) == 0:
+        card = write_card(Path(out), " ".join(["afforddex", *sys.argv[1:]]))
+        typer.echo(f"wrote {Path(out) / 'model.pt'} and {card}; final: {metrics}")
+
+
+@train_app.command("afm")
+def train_afm(
+    data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory (`afforddex data rebuild`)"),
+    out: Path = typer.Option(Path("runs/afm"), help="run directory (checkpoints, metrics.csv, card.md)"),
+    split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | close_set | one_shot_a | one_shot_b"),
+    epochs: int = typer.Option(0, help="epochs (0: the CPU-sized default; the paper trains 50 on a GPU)"),
+    batch: int = typer.Option(0, help="batch size (0: 16, the paper's)"),
+    points: int = typer.Option(0, help="scene points per sample (0: 1024)"),
+    lr: float = typer.Option(2e-4), lr_min: float = typer.Option(2e-5), weight_decay: float = typer.Option(5e-6),
+    seed: int = typer.Option(0), workers: int = typer.Option(0, help="data loader worker processes"),
+    limit: int = typer.Option(0, help="train on at most this many items (0: all)"),
+    device: str = typer.Option("auto", help="auto (CUDA when present) | cpu | cuda:K"),
+    resume: bool = typer.Option(False, help="continue from OUT/last.pt"),
+    nproc: int = typer.Option(1, help="processes (GPUs) under torchrun / DistributedDataParallel"),
+    threads: int = typer.Option(0, help="torch CPU threads (0: torch's default)"),
+) -> None:
+    """Affordance Flow Matching."""
+    _run("afm", data, out, split, epochs, batch, points, lr, lr_min, weight_decay, seed, workers, limit, device,
+         resume, nproc, threads)
+
+
+@train_app.command("gfm")
+def train_gfm(
+    data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory (`afforddex data rebuild`)"),
+    out: Path = typer.Option(Path("runs/gfm"), help="run directory (checkpoints, metrics.csv, card.md)"),
+    split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | close_set | one_shot_a | one_shot_b"),
+    epochs: int = typer.Option(0, help="epochs (0: the CPU-sized default; the paper trains 200 on a GPU)"),
+    batch: int = typer.Option(0, help="batch size (0: 64, the paper's)"),
+    points: int = typer.Option(0, help="cloud points per sample (0: 512)"),
+    lr: float = typer.Option(2e-4), lr_min: float = typer.Option(2e-5), weight_decay: float = typer.Option(5e-6),
+    seed: int = typer.Option(0), workers: int = typer.Option(0, help="data loader worker processes"),
+    limit: int = typer.Option(0, help="train on at most this many items (0: all)"),
+    device: str = typer.Option("auto", help="auto (CUDA when present) | cpu | cuda:K"),
+    resume: bool = typer.Option(False, help="continue from OUT/last.pt"),
+    nproc: int = typer.Option(1, help="processes (GPUs) under torchrun / DistributedDataParallel"),
+    threads: int = typer.Option(0, help="torch CPU threads (0: torch's default)"),
+    language_only: bool = typer.Option(False, help="the ablation without affordance (the feature held at 0)"),
+) -> None:
+    """Grasp Flow Matching."""
+    _run("gfm", data, out, split, epochs, batch, points, lr, lr_min, weight_decay, seed, workers, limit, device,
+         resume, nproc, threads, use_affordance=not language_only)

@@ -1,0 +1,174 @@
+"""Node `grasp_generation`: the PlanGrasp service (intention -> affordance -> GFM -> optimisation -> ranking).
+
+Service    /afforddex/plan_grasp (afforddex_msgs/srv/PlanGrasp): a command and/or an Instruction, a cloud
+           (empty: the latest /afforddex/scene_cloud), an optional image, how many grasps -> ranked
+           DexGrasps, the affordance cloud, the Instruction, per-stage timings, success and message.
+Calls      /afforddex/parse_intention and /afforddex/generate_affordance when they are up (a command is
+           parsed there, the map predicted there); when one is not, the same stage runs in this process
+           and the message says so.
+Publishes  /afforddex/grasp_markers (MarkerArray: the ranked hands), /afforddex/affordance.
+Service calls inside a service callback need a MultiThreadedExecutor and a reentrant callback group:
+the callback waits on the futures while other executor threads deliver the replies.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+import time
+
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import PointCloud2
+from visualization_msgs.msg import MarkerArray
+
+from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError, PlanResult
+from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
+from afforddex_ros.instruction_conversions import instruction_from_msg, instruction_to_msg, optional_image
+from afforddex_ros.node_main import run_node
+from afforddex_ros.params import declare
+from afforddex_ros.planner_msgs import (
+    affordance_cloud,
+    affordance_from_cloud,
+    cloud_points,
+    grasp_markers,
+    grasp_to_msg,
+)
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class ServiceFailed(RuntimeError):
+    pass
+
+
+class GraspGenerationNode(Node):
+    def __init__(self) -> None:
+        super().__init__("grasp_generation")
+        afm = declare(self, "afm_checkpoint", "", "AFM checkpoint (empty: the shipped LEAP / Open Set A model)")
+        gfm = declare(self, "gfm_checkpoint", "", "GFM checkpoint (empty: the shipped model)")
+        cfg = PlannerConfig(
+            afm_steps=declare(self, "afm_steps", 10, "Euler steps of the affordance flow", low=1, high=1000),
+            gfm_steps=declare(self, "gfm_steps", 20, "Euler steps of the grasp flow", low=1, high=1000),
+            num_grasps=declare(self, "num_grasps", 8, "Grasps when a request asks for 0", low=1, high=256))
+        iterations = declare(self, "optimize_iterations", 200, "Affordance-guided optimisation steps", low=0,
+                             high=10000)
+        self.timeout = declare(self, "service_timeout_s", 30.0, "Wait for intention/affordance replies (s)",
+                               low=0.1, high=600.0)
+        self.frame = declare(self, "world_frame", "world", "Frame of clouds without a frame_id and of the grasps")
+        service = declare(self, "service_name", "/afforddex/plan_grasp", "PlanGrasp service name")
+        cloud_topic = declare(self, "scene_cloud_topic", "/afforddex/scene_cloud", "Latest fused scene cloud")
+        intention = declare(self, "intention_service", "/afforddex/parse_intention", "ParseIntention service")
+        affordance = declare(self, "affordance_service", "/afforddex/generate_affordance",
+                             "GenerateAffordance service")
+        cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations))
+        self.planner = GraspPlanner(afm or None, gfm or None, cfg)
+        self.lock = threading.Lock()
+        self.latest: PointCloud2 | None = None
+        group = ReentrantCallbackGroup()
+        self.create_subscription(PointCloud2, cloud_topic, self._on_cloud, LATCHED, callback_group=group)
+        self.intention = self.create_client(ParseIntention, intention, callback_group=group)
+        self.affordance = self.create_client(GenerateAffordance, affordance, callback_group=group)
+        self.markers = self.create_publisher(MarkerArray, "/afforddex/grasp_markers", LATCHED)
+        self.affordance_pub = self.create_publisher(PointCloud2, "/afforddex/affordance", LATCHED)
+        self.create_service(PlanGrasp, service, self.on_plan, callback_group=group)
+        self.get_logger().info(f"grasp_generation ready: service {service} (GFM {cfg.gfm_steps} steps, "
+                               f"{iterations} optimisation iterations)")
+
+    def _on_cloud(self, msg: PointCloud2) -> None:
+        self.latest = msg
+
+    def _call(self, client, request, attempts: int = 3):
+        """The reply, or None when the service is not up. A request sent just as a server appears can go
+        unanswered (its reply reader not yet matched), so an unanswered request is sent again."""
+        if not client.service_is_ready():
+            return None
+        for _ in range(attempts):
+            done = threading.Event()
+            future = client.call_async(request)
+            future.add_done_callback(lambda _, event=done: event.set())
+            if done.wait(self.timeout / attempts):
+                return future.result()
+            client.remove_pending_request(future)
+        raise ServiceFailed(f"{client.srv_name} gave no reply within {self.timeout:.0f} s")
+
+    def on_plan(self, request, response):
+        start = time.perf_counter()
+        try:
+            result, notes = self._plan(request)
+        except (PlanningError, ServiceFailed, ValueError) as err:
+            response.success, response.message = False, str(err)
+            self.get_logger().warning(f"PlanGrasp refused: {err}")
+            return response
+        except Exception as err:  # never let one request take the node down
+            response.success, response.message = False, f"internal error: {type(err).__name__}: {err}"
+            self.get_logger().error(response.message)
+            return response
+        stamp = self.get_clock().now().to_msg()
+        response.instruction = instruction_to_msg(result.instruction)
+        response.affordance = affordance_cloud(result.points, result.affordance, self.frame, stamp)
+        response.grasps = [grasp_to_msg(g, self.frame) for g in result.grasps]
+        response.stage_names = list(result.timings)
+        response.stage_seconds = [float(v) for v in result.timings.values()]
+        response.success = result.success
+        notes = notes + result.limitations
+        response.message = result.message + (f" ({time.perf_counter() - start:.2f} s)" if result.success else "") + (
+            "; " + "; ".join(notes) if notes else "")
+        self.affordance_pub.publish(response.affordance)
+        self.markers.publish(grasp_markers(result.grasps, self.planner.hand, self.frame, stamp))
+        return response
+
+    def _plan(self, request) -> tuple[PlanResult, list[str]]:
+        timings: dict[str, float] = {}
+        clock = time.perf_counter()
+
+        def lap(name: str) -> None:
+            nonlocal clock
+            now = time.perf_counter()
+            timings[name] = now - clock
+            clock = now
+
+        notes: list[str] = []
+        msg = request.cloud if request.cloud.width * request.cloud.height > 0 else self.latest
+        if msg is None:
+            raise PlanningError("the request has no cloud and no scene cloud has been received yet")
+        if msg.header.frame_id and msg.header.frame_id != self.frame:
+            raise PlanningError(f"the cloud is in frame {msg.header.frame_id!r}; this planner works in "
+                                f"{self.frame!r} (transform the cloud or set world_frame)")
+        points, limits = self.planner.prepare_cloud(cloud_points(msg))
+        lap("prepare")
+        count = request.num_grasps or self.planner.config.num_grasps
+        if count > 256:
+            raise PlanningError(f"num_grasps must be at most 256, got {count}")
+        if request.command.strip():
+            reply = self._call(self.intention, ParseIntention.Request(command=request.command, image=request.image))
+            if reply is None:
+                notes.append("intention service not up: parsed in-process")
+                instruction = self.planner.instruction_for(None, request.command, image=optional_image(request.image))
+            elif not reply.success:
+                raise PlanningError(f"intention: {reply.message}")
+            else:
+                instruction = self.planner.instruction_for(instruction_from_msg(reply.instruction), None)
+        else:
+            instruction = self.planner.instruction_for(instruction_from_msg(request.instruction), None)
+        limits += self.planner._category_notes(instruction)
+        lap("intention")
+        cloud_msg = affordance_cloud(points, points[:, 0] * 0, self.frame)
+        reply = self._call(self.affordance, GenerateAffordance.Request(instruction=instruction_to_msg(instruction),
+                                                                      cloud=cloud_msg))
+        with self.lock:
+            if reply is None:
+                notes.append("affordance service not up: predicted in-process")
+                affordance = self.planner.affordance(points, instruction)
+            elif not reply.success:
+                raise PlanningError(f"affordance: {reply.message}")
+            else:
+                points, affordance = affordance_from_cloud(reply.affordance)
+            lap("afm")
+            result = PlanResult(instruction, points, affordance, [], timings, limitations=limits)
+            return self.planner.grasps_for(result, count, clock), notes
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(GraspGenerationNode, args, threads=4)

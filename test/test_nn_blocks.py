@@ -1,0 +1,108 @@
+"""Network blocks: point operations, PointNet++, Perceiver IO, flow matching, the grasp coder, metrics."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
+from afforddex_core.affordance.metrics import point_iou
+from afforddex_core.grasp.encoding import GraspCoder
+from afforddex_core.grasp.gfm import GraspFlow
+from afforddex_core.nn.flow import euler_sample, interpolate, one_step_estimate, velocity_target
+from afforddex_core.nn.perceiver import PerceiverIO
+from afforddex_core.nn.point_ops import ball_query, farthest_point_sample, gather, three_nn_interpolate
+from afforddex_core.nn.pointnet2 import PointNet2Segmenter, PointNet2Tokens
+
+
+def test_farthest_point_sample_spreads_and_is_deterministic():
+    torch.manual_seed(0)
+    pts = torch.cat([torch.randn(1, 500, 3) * 0.01, torch.randn(1, 4, 3) * 0.01 + 1.0], dim=1)  # 4 far outliers
+    idx = farthest_point_sample(pts, 2)
+    assert idx[0, 0] == 0 and idx[0, 1] >= 500  # the second sample is one of the far cluster
+    assert torch.equal(idx, farthest_point_sample(pts, 2))
+    with pytest.raises(ValueError, match="cannot sample"):
+        farthest_point_sample(pts, 600)
+
+
+def test_ball_query_stays_inside_the_radius_and_pads_with_the_nearest():
+    pts = torch.tensor([[[0.0, 0, 0], [0.01, 0, 0], [0.5, 0, 0]]])
+    idx = ball_query(pts, pts[:, :1], radius=0.05, count=4)
+    assert idx.shape == (1, 1, 4)
+    assert set(idx.flatten().tolist()) == {0, 1}  # the far point is never grouped
+
+
+def test_three_nn_interpolation_reproduces_source_values():
+    src = torch.rand(2, 10, 3)
+    feat = torch.rand(2, 10, 5)
+    out = three_nn_interpolate(src, src, feat)
+    assert torch.allclose(out, feat, atol=1e-4)
+    assert gather(feat, torch.tensor([[1, 2], [0, 0]])).shape == (2, 2, 5)
+
+
+def test_pointnet2_shapes_and_permutation_equivariance():
+    torch.manual_seed(0)
+    net = PointNet2Segmenter().eval()
+    pts = torch.rand(2, 300, 3) * 0.1
+    out = net(pts)
+    assert out.shape == (2, 300, net.out_features)
+    perm = torch.randperm(300)
+    # FPS starts at the first point, so permute all but it: features follow their points
+    perm = torch.cat([torch.tensor([0]), perm[perm != 0]])
+    assert torch.allclose(net(pts[:, perm]), out[:, perm], atol=1e-4)
+    centres, tokens = PointNet2Tokens()(pts)
+    assert centres.shape[:2] == tokens.shape[:2] and tokens.shape[-1] == 128
+
+
+def test_perceiver_io_maps_inputs_to_the_query_shape():
+    p = PerceiverIO(latent_dim=32, input_dim=16, query_dim=32, depth=1, heads=2)
+    out = p(torch.rand(3, 4, 32), torch.rand(3, 50, 16), torch.rand(3, 7, 32))
+    assert out.shape == (3, 7, 32)
+
+
+def test_flow_matching_identities_and_euler_exactness():
+    x0, x1, t = torch.randn(5, 3), torch.randn(5, 3), torch.rand(5)
+    x_t = interpolate(x0, x1, t)
+    v = velocity_target(x0, x1)
+    assert torch.allclose(one_step_estimate(x_t, t, v), x1, atol=1e-6)
+    # the straight-path velocity field of a single target is integrated exactly by Euler steps
+    target = torch.tensor([[1.0, -2.0, 0.5]])
+    out = euler_sample(lambda x, tt: (target - x) / (1 - tt[:, None]).clamp_min(1e-6), torch.zeros(1, 3), 4)
+    assert torch.allclose(out, target, atol=1e-5)
+    with pytest.raises(ValueError):
+        euler_sample(lambda x, tt: x, x0, 0)
+
+
+def test_grasp_coder_round_trip():
+    lower, upper = -torch.ones(16), torch.ones(16) * 2
+    coder = GraspCoder(lower, upper)
+    a = torch.tensor(0.7)
+    rot = torch.tensor([[[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1.0]]])
+    t, q, origin = torch.tensor([[0.5, 0.1, 0.2]]), torch.rand(1, 16), torch.tensor([[0.45, 0.0, 0.0]])
+    x = coder.encode(rot, t, q, origin)
+    assert x.shape == (1, 25)
+    r2, t2, q2 = coder.decode(x, origin)
+    assert torch.allclose(r2, rot, atol=1e-6) and torch.allclose(t2, t, atol=1e-6) and torch.allclose(q2, q, atol=1e-6)
+
+
+def test_point_iou():
+    gt = torch.tensor([[1.0, 1.0, 0.0, 0.0]])
+    assert point_iou(torch.tensor([[1.0, 0.0, 0.0, 0.0]]), gt).item() == pytest.approx(0.5)
+    assert point_iou(torch.zeros(1, 4), torch.zeros(1, 4)).item() == 1.0
+    with pytest.raises(ValueError):
+        point_iou(torch.zeros(1, 3), gt)
+
+
+def test_models_sample_in_range_and_shape():
+    torch.manual_seed(0)
+    afm = AffordanceFlow(AFMConfig(text_dim=8)).eval()
+    pts = torch.rand(2, 256, 3) * 0.1
+    a = afm.sample(pts, torch.rand(2, 8), torch.zeros(2, 6), steps=3)
+    assert a.shape == (2, 256) and a.min() >= 0 and a.max() <= 1
+    from afforddex_core.grasp.gfm import GFMConfig
+
+    gfm = GraspFlow(GFMConfig(text_dim=8)).eval()
+    x, origin = gfm.sample(pts, a, torch.rand(2, 8), torch.zeros(2, 6), count=3, steps=2)
+    assert x.shape == (6, 25) and origin.shape == (6, 3)

@@ -1,0 +1,109 @@
+"""Training on the tiny dataset: AFM and GFM losses go down, checkpoints resume and load, DDP with two
+gloo processes, the model card; the optimisation on real grasps; the planner on tiny-trained models."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from afforddex_core.data.builder.plan import preset
+from afforddex_core.data.builder.rebuild import rebuild
+from afforddex_core.data.builder.runner import run_build
+from afforddex_core.data.datasets import load_scene
+from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
+from afforddex_core.hand.config import load_hand_config
+from afforddex_core.hand.model import HandModel
+from afforddex_core.model_files import load_model
+from afforddex_core.training.config import TrainConfig
+from afforddex_core.training.loop import train
+
+QUIET = {"report": lambda _: None}
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory) -> Path:
+    """The tiny preset built and rebuilt into scenes (4 objects, 8 scenes)."""
+    release = tmp_path_factory.mktemp("tiny_release")
+    run_build(preset("tiny"), release, workers=0, **QUIET)
+    scenes = tmp_path_factory.mktemp("tiny_scenes")
+    summary = rebuild(release, scenes, scenes_per_object=2, workers=0, **QUIET)
+    assert summary.scenes_made == 8
+    return scenes
+
+
+def _losses(run: Path) -> list[float]:
+    return [float(r["train_loss"]) for r in csv.DictReader((run / "metrics.csv").open())]
+
+
+def test_afm_and_gfm_losses_go_down_and_checkpoints_load(tiny, tmp_path):
+    torch.set_num_threads(2)
+    afm = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm"), split="close_set", epochs=6, batch=8,
+                      points=512, val_items=0)
+    train(afm, log=lambda _: None)
+    losses = _losses(tmp_path / "afm")
+    assert len(losses) == 6 and np.mean(losses[-2:]) < np.mean(losses[:2]), losses
+    gfm = TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "gfm"), split="close_set", epochs=8, batch=16,
+                      points=256)
+    train(gfm, log=lambda _: None)
+    losses = _losses(tmp_path / "gfm")
+    assert np.mean(losses[-3:]) < np.mean(losses[:3]), losses
+    for name in ("afm", "gfm"):
+        model, meta = load_model(tmp_path / name / "model.pt")
+        assert meta["kind"] == name and meta["data_hash"] and not model.training
+
+
+def test_training_resumes_from_the_last_epoch(tiny, tmp_path):
+    cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "run"), split="close_set", epochs=1, batch=8,
+                      points=256, val_items=0)
+    train(cfg, log=lambda _: None)
+    lines: list[str] = []
+    train(dataclasses.replace(cfg, epochs=2), resume=True, log=lines.append)
+    assert any("resuming afm at epoch 2/2" in line for line in lines)
+    assert [int(r["epoch"]) for r in csv.DictReader((tmp_path / "run" / "metrics.csv").open())] == [1, 2]
+
+
+def test_cli_trains_with_two_gloo_processes_and_writes_a_card(tiny, tmp_path):
+    out = tmp_path / "ddp"
+    cmd = [sys.executable, "-m", "afforddex_ros.cli", "train", "gfm", "--data", str(tiny), "--out", str(out),
+           "--split", "close_set", "--epochs", "1", "--batch", "8", "--points", "256", "--nproc", "2", "--threads", "1"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=400)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
+    card = (out / "card.md").read_text()
+    assert "Grasp Flow Matching" in card and "close_set" in card and "--nproc 2" in card
+    assert load_model(out / "model.pt")[1]["epoch"] == 1
+
+
+def test_bad_training_inputs_are_clear(tmp_path):
+    with pytest.raises(FileNotFoundError, match="rebuild"):
+        TrainConfig(model="afm", data=str(tmp_path), out=str(tmp_path / "x"))
+    with pytest.raises(ValueError, match="model must be"):
+        TrainConfig(model="xyz", data=str(tmp_path), out=str(tmp_path / "x"))
+
+
+def test_optimisation_lowers_penetration_and_keeps_the_grasp(tiny):
+    """Dataset grasps pushed 1 cm into their object: the optimisation must undo most of it, not wander off."""
+    cfg = load_hand_config("leap_right")
+    light, dense = HandModel(dataclasses.replace(cfg, surface_points=512)), HandModel(cfg)
+    z = load_scene(str(tiny / "scenes" / "cylinder_000_s0.npz"))
+    g = int(z["grasp_group"][0])
+    rows = np.flatnonzero(z["grasp_group"] == g)[:4]
+    pose = torch.from_numpy(z["hand_pose"][rows])
+    pts = torch.from_numpy(z["points"])
+    centre = pts.mean(0)
+    towards = centre - pose[:, :3, 3]
+    towards[:, 2] = 0.0
+    start_t = pose[:, :3, 3] + 0.01 * towards / towards.norm(dim=-1, keepdim=True)
+    q = torch.from_numpy(z["joints"][rows])
+    out = optimize_grasps(light, pose[:, :3, :3], start_t, q, pts, torch.from_numpy(z["affordance"][g].astype(np.float32)),
+                          OptimizeConfig(iterations=200))
+    before = torch.relu(-dense.signed_distance(dense.forward(pose[:, :3, :3], start_t, q), pts)).amax(-1)
+    after = torch.relu(-dense.signed_distance(dense.forward(out.rotation, out.translation, out.joints), pts)).amax(-1)
+    assert after.mean() <= 0.7 * before.mean(), (before, after)
+    assert (out.translation - start_t).norm(dim=-1).max() < 0.03
