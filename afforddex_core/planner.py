@@ -31,6 +31,19 @@ from afforddex_core.types import DexGrasp
 Reachability = Callable[[np.ndarray], bool]  # world_from_palm (4, 4) -> reachable by the arm
 
 
+class Stopwatch:
+    """Wall time per stage: lap(name) records the seconds since the previous lap into `timings`."""
+
+    def __init__(self, timings: dict[str, float] | None = None) -> None:
+        self.timings = {} if timings is None else timings
+        self._last = time.perf_counter()
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.timings[name] = now - self._last
+        self._last = now
+
+
 class PlanningError(ValueError):
     """The request cannot be planned; the message says why."""
 
@@ -165,40 +178,27 @@ class GraspPlanner:
     # ----- the facade -----
     def plan(self, cloud: np.ndarray, instruction: Instruction | None = None, command: str | None = None,
              num_grasps: int = 0, world_from_camera: np.ndarray | None = None, image=None) -> PlanResult:
-        timings: dict[str, float] = {}
-        clock = time.perf_counter()
-
-        def lap(name: str) -> None:
-            nonlocal clock
-            now = time.perf_counter()
-            timings[name] = now - clock
-            clock = now
-
+        watch = Stopwatch()
+        lap = watch.lap
         count = num_grasps or self.config.num_grasps
         if not 1 <= count <= 256:
             raise PlanningError(f"num_grasps must be 1..256, got {count}")
         points, limitations = self.prepare_cloud(cloud)
         lap("prepare")
         instruction = self.instruction_for(instruction, command, world_from_camera, image)
-        limitations += self._category_notes(instruction)
+        limitations += self.category_notes(instruction)
         lap("intention")
         with torch.inference_mode():
             affordance = self.affordance(points, instruction)
         lap("afm")
-        result = PlanResult(instruction, points, affordance, [], timings, limitations=limitations)
-        return self.grasps_for(result, count, clock)
+        result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limitations)
+        return self.grasps_for(result, count, watch)
 
-    def grasps_for(self, result: PlanResult, count: int, clock: float | None = None) -> PlanResult:
+    def grasps_for(self, result: PlanResult, count: int, watch: Stopwatch | None = None) -> PlanResult:
         """GFM, optimisation and ranking on a result that holds the cloud, its affordance and the instruction
         (from plan(), or from the affordance service); fills result.grasps, success, message, timings."""
-        timings = result.timings
-        clock = time.perf_counter() if clock is None else clock
-
-        def lap(name: str) -> None:
-            nonlocal clock
-            now = time.perf_counter()
-            timings[name] = now - clock
-            clock = now
+        watch = watch or Stopwatch(result.timings)
+        lap = watch.lap
 
         points, affordance, instruction = result.points, result.affordance, result.instruction
         if points.shape[0] != affordance.shape[0]:
@@ -260,7 +260,7 @@ class GraspPlanner:
             out.append(PlannedGrasp(grasp, 0.5 * q, score, float(depth[i]), float(contact[i]), reachable))
         return sorted(out, key=lambda g: -g.score)
 
-    def _category_notes(self, instruction: Instruction) -> list[str]:
+    def category_notes(self, instruction: Instruction) -> list[str]:
         from afforddex_core.data.objects.catalog import category_names
         from afforddex_core.data.splits import unseen_categories
 

@@ -9,8 +9,6 @@ from pathlib import Path
 
 import typer
 
-train_app = typer.Typer(no_args_is_help=True, help="Train AFM or GFM on a rebuilt scene directory.")
-
 
 def _without_nproc(argv: list[str]) -> list[str]:
     out, skip = [], False
@@ -56,14 +54,14 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
         typer.echo(f"wrote {Path(out) / 'model.pt'} and {card}; final: {metrics}")
 
 
-@train_app.command("afm")
-def train_afm(
+def train(
+    model: str = typer.Argument(..., help="afm (Affordance Flow Matching) | gfm (Grasp Flow Matching)"),
     data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory (`afforddex data rebuild`)"),
-    out: Path = typer.Option(Path("runs/afm"), help="run directory (checkpoints, metrics.csv, card.md)"),
+    out: Path = typer.Option(None, help="run directory: checkpoints, metrics.csv, card.md (default runs/MODEL)"),
     split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | close_set | one_shot_a | one_shot_b"),
-    epochs: int = typer.Option(0, help="epochs (0: the CPU-sized default; the paper trains 50 on a GPU)"),
-    batch: int = typer.Option(0, help="batch size (0: 16, the paper's)"),
-    points: int = typer.Option(0, help="scene points per sample (0: 1024)"),
+    epochs: int = typer.Option(0, help="epochs (0: the CPU-sized default, 5 AFM / 8 GFM; the paper: 50 / 200)"),
+    batch: int = typer.Option(0, help="batch size (0: the paper's, 16 AFM / 64 GFM)"),
+    points: int = typer.Option(0, help="cloud points per sample (0: 1024 AFM / 512 GFM)"),
     lr: float = typer.Option(2e-4), lr_min: float = typer.Option(2e-5), weight_decay: float = typer.Option(5e-6),
     seed: int = typer.Option(0), workers: int = typer.Option(0, help="data loader worker processes"),
     limit: int = typer.Option(0, help="train on at most this many items (0: all)"),
@@ -71,29 +69,14 @@ def train_afm(
     resume: bool = typer.Option(False, help="continue from OUT/last.pt"),
     nproc: int = typer.Option(1, help="processes (GPUs) under torchrun / DistributedDataParallel"),
     threads: int = typer.Option(0, help="torch CPU threads (0: torch's default)"),
+    language_only: bool = typer.Option(False, help="GFM only: the ablation without affordance (feature held at 0)"),
 ) -> None:
-    """Affordance Flow Matching."""
-    _run("afm", data, out, split, epochs, batch, points, lr, lr_min, weight_decay, seed, workers, limit, device,
-         resume, nproc, threads)
-
-
-@train_app.command("gfm")
-def train_gfm(
-    data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory (`afforddex data rebuild`)"),
-    out: Path = typer.Option(Path("runs/gfm"), help="run directory (checkpoints, metrics.csv, card.md)"),
-    split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | close_set | one_shot_a | one_shot_b"),
-    epochs: int = typer.Option(0, help="epochs (0: the CPU-sized default; the paper trains 200 on a GPU)"),
-    batch: int = typer.Option(0, help="batch size (0: 64, the paper's)"),
-    points: int = typer.Option(0, help="cloud points per sample (0: 512)"),
-    lr: float = typer.Option(2e-4), lr_min: float = typer.Option(2e-5), weight_decay: float = typer.Option(5e-6),
-    seed: int = typer.Option(0), workers: int = typer.Option(0, help="data loader worker processes"),
-    limit: int = typer.Option(0, help="train on at most this many items (0: all)"),
-    device: str = typer.Option("auto", help="auto (CUDA when present) | cpu | cuda:K"),
-    resume: bool = typer.Option(False, help="continue from OUT/last.pt"),
-    nproc: int = typer.Option(1, help="processes (GPUs) under torchrun / DistributedDataParallel"),
-    threads: int = typer.Option(0, help="torch CPU threads (0: torch's default)"),
-    language_only: bool = typer.Option(False, help="the ablation without affordance (the feature held at 0)"),
-) -> None:
-    """Grasp Flow Matching."""
-    _run("gfm", data, out, split, epochs, batch, points, lr, lr_min, weight_decay, seed, workers, limit, device,
-         resume, nproc, threads, use_affordance=not language_only)
+    """Train AFM or GFM on a rebuilt dataset (resumable; several GPUs with --nproc)."""
+    if model not in ("afm", "gfm"):
+        typer.echo(f"error: MODEL must be afm or gfm, got {model!r}", err=True)
+        raise typer.Exit(2)
+    if language_only and model != "gfm":
+        typer.echo("error: --language-only is a GFM option", err=True)
+        raise typer.Exit(2)
+    _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
+         workers, limit, device, resume, nproc, threads, use_affordance=not language_only)

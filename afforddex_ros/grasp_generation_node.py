@@ -23,7 +23,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
-from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError, PlanResult
+from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError, PlanResult, Stopwatch
 from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
 from afforddex_ros.instruction_conversions import instruction_from_msg, instruction_to_msg, optional_image
 from afforddex_ros.node_main import run_node
@@ -120,15 +120,8 @@ class GraspGenerationNode(Node):
         return response
 
     def _plan(self, request) -> tuple[PlanResult, list[str]]:
-        timings: dict[str, float] = {}
-        clock = time.perf_counter()
-
-        def lap(name: str) -> None:
-            nonlocal clock
-            now = time.perf_counter()
-            timings[name] = now - clock
-            clock = now
-
+        watch = Stopwatch()
+        lap = watch.lap
         notes: list[str] = []
         msg = request.cloud if request.cloud.width * request.cloud.height > 0 else self.latest
         if msg is None:
@@ -152,7 +145,7 @@ class GraspGenerationNode(Node):
                 instruction = self.planner.instruction_for(instruction_from_msg(reply.instruction), None)
         else:
             instruction = self.planner.instruction_for(instruction_from_msg(request.instruction), None)
-        limits += self.planner._category_notes(instruction)
+        limits += self.planner.category_notes(instruction)
         lap("intention")
         cloud_msg = affordance_cloud(points, points[:, 0] * 0, self.frame)
         reply = self._call(self.affordance, GenerateAffordance.Request(instruction=instruction_to_msg(instruction),
@@ -166,8 +159,8 @@ class GraspGenerationNode(Node):
             else:
                 points, affordance = affordance_from_cloud(reply.affordance)
             lap("afm")
-            result = PlanResult(instruction, points, affordance, [], timings, limitations=limits)
-            return self.planner.grasps_for(result, count, clock), notes
+            result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limits)
+            return self.planner.grasps_for(result, count, watch), notes
 
 
 def main(args: list[str] | None = None) -> int:

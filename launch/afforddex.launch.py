@@ -36,6 +36,10 @@ def generate_launch_description() -> LaunchDescription:
         Node(package="afforddex", executable="intention", name="intention", output="screen",
              parameters=[os.path.join(params, "intention.yaml"),
                          {"backend": LaunchConfiguration("intention_backend")}]),
+        Node(package="afforddex", executable="affordance", name="affordance", output="screen",
+             parameters=[os.path.join(params, "planner.yaml")]),
+        Node(package="afforddex", executable="grasp_generation", name="grasp_generation", output="screen",
+             parameters=[os.path.join(params, "planner.yaml")]),
         Node(package="afforddex", executable="grasp_dispatch", name="grasp_dispatch", output="screen",
              parameters=[os.path.join(params, "grasp_dispatch.yaml")]),
     ])

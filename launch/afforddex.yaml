@@ -18,6 +18,12 @@ nodes:
   - name: intention
     executable: intention
     parameters: ../params/intention.yaml
+  - name: affordance
+    executable: affordance
+    parameters: ../params/planner.yaml
+  - name: grasp_generation
+    executable: grasp_generation
+    parameters: ../params/planner.yaml
   - name: grasp_dispatch
     executable: grasp_dispatch
     parameters: ../params/grasp_dispatch.yaml

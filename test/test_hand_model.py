@@ -193,3 +193,22 @@ def test_unknown_hand_and_bad_points():
         model.signed_distance(pose, torch.full((10, 3), float("inf")))
     with pytest.raises(KeyError, match="no pose 'fist'"):
         model.named_pose("fist")
+
+
+def test_near_shape_signed_distance_matches_the_full_one(hand):
+    """The optimisation's distance (each point against its nearest few shapes) equals the full signed
+    distance for every point inside the hand and within 2 mm of it near the surface."""
+    torch.manual_seed(3)
+    b = 4
+    lo, hi = hand.lower, hand.upper
+    q = lo + torch.rand(b, hand.n_dofs, dtype=hand.dtype) * (hi - lo)
+    pose = hand.forward(torch.randn(b, 6, dtype=hand.dtype), torch.zeros(b, 3, dtype=hand.dtype), q)
+    surface = hand.surface_points(pose)[0]
+    pts = surface[:, ::8] + 0.01 * torch.randn_like(surface[:, ::8])
+    full = hand.signed_distance(pose, pts)
+    near = hand.signed_distance_near(pose, pts, hand.nearest_shapes(pose, pts, 6))
+    inside = full < 0
+    assert inside.any()
+    assert torch.allclose(near[inside], full[inside], atol=1e-6)
+    assert (near - full)[full < 0.01].abs().max() < 2e-3
+    assert torch.all(near >= full - 1e-6)  # never deeper than the truth

@@ -108,10 +108,12 @@ def test_the_shipped_launch_file_parses():
     assert [n.name for n in desc.nodes] == ["mock_gen3_driver", "mock_leap_driver"]
     assert all(n.parameter_files == (PARAMS.resolve(),) for n in desc.nodes)
     suite = load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml")
-    assert [n.name for n in suite.nodes] == ["mock_gen3_driver", "mock_leap_driver", "intention", "grasp_dispatch"]
+    assert [n.name for n in suite.nodes] == ["mock_gen3_driver", "mock_leap_driver", "intention", "affordance",
+                                             "grasp_generation", "grasp_dispatch"]
     assert suite.nodes[2].parameter_files == ((PARAMS.parent / "intention.yaml").resolve(),)
     twin = load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml", {"hardware": "twin"})
-    assert [n.name for n in twin.nodes] == ["sim_world", "intention", "grasp_dispatch"]
+    assert [n.name for n in twin.nodes] == ["sim_world", "intention", "affordance", "grasp_generation",
+                                            "grasp_dispatch"]
     with pytest.raises(LaunchFileError, match="unknown launch arguments"):
         load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml", {"hardwar": "twin"})
 

@@ -17,8 +17,11 @@ RANGED = {
     "intention": {"mllm.timeout_s"},
     "sim_world": {"rate_hz", "object_mass", "current_limit_ma"},
     "grasp_dispatch": {"rate_hz", "velocity_scale", "tracking_tolerance", "silence_timeout_s", "approach_distance"},
+    "affordance": {"afm_steps", "points"},
+    "grasp_generation": {"afm_steps", "gfm_steps", "num_grasps", "optimize_iterations", "service_timeout_s"},
 }
-SHIPPED = {"intention": "intention.yaml", "sim_world": "twin.yaml", "grasp_dispatch": "grasp_dispatch.yaml"}
+SHIPPED = {"intention": "intention.yaml", "sim_world": "twin.yaml", "grasp_dispatch": "grasp_dispatch.yaml",
+           "affordance": "planner.yaml", "grasp_generation": "planner.yaml"}
 
 
 @pytest.mark.parametrize("node", sorted(RANGED))

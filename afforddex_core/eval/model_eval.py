@@ -90,6 +90,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     ocfg = dataclasses.replace(OptimizeConfig(), iterations=cfg.iterations)
     scenes = _scenes(cfg)
     ious: list[float] = []
+    part_ious: list[float] = []  # the ground-truth part mask as a predictor: an oracle reference
     results = {name: MethodResult(name) for name in nets}
     gen = torch.Generator().manual_seed(cfg.seed)
     for s in tqdm(scenes, desc="scenes"):
@@ -101,7 +102,9 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
             sentence = group["sentences"][0]
             feats = text.encode([sentence])
             pred = afm.sample(pts, feats, direction_one_hot(group["direction"])[None], cfg.afm_steps, gen)[0]
-            ious.append(float(point_iou(pred[None], torch.from_numpy(z["affordance"][g].astype(np.float32))[None])))
+            gt = torch.from_numpy(z["affordance"][g].astype(np.float32))[None]
+            ious.append(float(point_iou(pred[None], gt)))
+            part_ious.append(float(point_iou(torch.from_numpy(z["part_mask"][g].astype(np.float32))[None], gt)))
         # grasps for the group of the scene's first grasp, on the predicted affordance
         g = int(z["grasp_group"][0])
         group = meta["groups"][g]
@@ -137,6 +140,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                 results[name].opt["moved"] += hand_chamfer(dense, raw_pose, opt_pose).numpy().tolist()
     return {"split": cfg.split, "scenes": len(scenes), "affordance_items": len(ious),
             "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,
+            "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
             "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()}}
 
 
@@ -144,7 +148,8 @@ def table(result: dict) -> str:
     """A Markdown table of an evaluate() result."""
     lines = [f"Open-set evaluation on `{result['split']}` unseen categories: {result['scenes']} scenes, "
              f"AFM Point IoU (threshold {result['iou_threshold']}) {result['point_iou']:.3f} over "
-             f"{result['affordance_items']} maps", "",
+             f"{result['affordance_items']} maps (the ground-truth part mask as a predictor, an oracle: "
+             f"{result['part_mask_oracle_iou']:.3f})", "",
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
              "sim success, all six (%) | hand moved by optimisation (cm) |", "|---|---|---|---|---|---|---|"]
     for name, m in result["methods"].items():

@@ -99,9 +99,6 @@ class ShapeCandidates:
     """Per point, the hand shapes its distance is taken to (HandModel.nearest_shapes)."""
 
     shapes: torch.Tensor  # (B, N, k) shape indices
-    links: torch.Tensor  # (B, N, k) their links
-    rotation: torch.Tensor  # (B, N, k, 3, 3) link frame -> shape frame
-    offset: torch.Tensor  # (B, N, k, 3)
     kind: torch.Tensor  # (B, N, k) index into HandModel.shape_kinds
     size: torch.Tensor  # (B, N, k, 3) the shape's size, zero padded
 
@@ -127,6 +124,7 @@ class HandModel:
         if missing:
             raise HandConfigError(f"hand {cfg.name}: links {missing} are not in the model")
         self.link_names = sorted(needed, key=lambda n: (n != cfg.root_link, n))
+        self._link_frames = torch.as_tensor(self.chain.get_frame_indices(*self.link_names), device=self.device)
         self.shapes = shapes
         self.lower, self.upper = self._limits()
         self._build_samples(seed)
@@ -243,10 +241,10 @@ class HandModel:
         b = q.shape[0]
         root = torch.eye(4, dtype=self.dtype, device=self.device).repeat(b, 1, 1)
         root[:, :3, :3], root[:, :3, 3] = rot, trans
-        fk = self.chain.forward_kinematics(q[:, self._to_chain])
-        base = fk[self.config.root_link].get_matrix()
-        base_inv = _rigid_inverse(base)  # express links relative to the configured root link
-        links = torch.stack([(base_inv @ fk[n].get_matrix()).expand(b, 4, 4) for n in self.link_names], dim=1)
+        # all frames at once (F, B, 4, 4), then ours: no per-frame Transform3d objects on the hot path
+        frames = self.chain.forward_kinematics_tensor(q[:, self._to_chain]).index_select(0, self._link_frames)
+        frames = frames.transpose(0, 1).expand(b, -1, 4, 4)  # (B, L, 4, 4); the root link comes first
+        links = _rigid_inverse(frames[:, :1]) @ frames  # relative to the configured root link
         return HandPose(root=root, links=root[:, None] @ links, joints=q)
 
     @staticmethod
@@ -322,15 +320,13 @@ class HandModel:
         return full.min(dim=1).values
 
     def nearest_shapes(self, pose: HandPose, points: torch.Tensor, k: int = 6) -> ShapeCandidates:
-        """The k hand shapes whose bounding spheres lie nearest each point (B, N, 3), with their
-        constant link-to-shape transforms, kinds and sizes gathered once (for signed_distance_near)."""
+        """The k hand shapes whose bounding spheres lie nearest each point (B, N, 3), with their kinds and
+        sizes gathered once (for signed_distance_near)."""
         with torch.no_grad():
             centres = (pose.links[:, self.shape_link] @ torch.linalg.inv(self.shape_inv_pose)[None])[..., :3, 3]
             bound = torch.cdist(points.to(self.dtype), centres) - self.shape_radius  # (B, N, G)
             shapes = bound.topk(min(k, bound.shape[-1]), dim=-1, largest=False).indices
-            inv = self.shape_inv_pose[shapes]
-            return ShapeCandidates(shapes, self.shape_link[shapes], inv[..., :3, :3], inv[..., :3, 3],
-                                   self.shape_kind[shapes], self.shape_size[shapes])
+            return ShapeCandidates(shapes, self.shape_kind[shapes], self.shape_size[shapes])
 
     def signed_distance_near(self, pose: HandPose, points: torch.Tensor, cand: ShapeCandidates) -> torch.Tensor:
         """Exact signed distance (B, N) of points (B, N, 3) to the hand, against only each point's candidate
@@ -340,11 +336,15 @@ class HandModel:
         b, n, k = cand.shapes.shape
         if points.shape != (b, n, 3) or pose.batch != b:
             raise ValueError(f"points must be (B={pose.batch}, N={n}, 3), got {tuple(points.shape)}")
-        rows = pose.links[:, :, :3, :].reshape(b, -1, 12)
-        world = torch.gather(rows, 1, cand.links.reshape(b, -1, 1).expand(-1, -1, 12)).reshape(b, n, k, 3, 4)
-        rel = points.to(self.dtype)[:, :, None] - world[..., 3]  # (B, N, k, 3)
-        link_local = (rel[..., None, :] * world[..., :3].transpose(-1, -2)).sum(-1)  # R^T rel
-        local = (link_local[..., None, :] * cand.rotation).sum(-1) + cand.offset
+        # world -> shape frame per shape (B, G, 3, 4), once; then one gather per (point, candidate)
+        link = pose.links[:, self.shape_link]  # (B, G, 4, 4)
+        rot_t = link[..., :3, :3].transpose(-1, -2)
+        to_link = torch.cat([rot_t, -(rot_t @ link[..., :3, 3:])], dim=-1)  # (B, G, 3, 4)
+        inv = self.shape_inv_pose[None]
+        to_shape = torch.cat([inv[..., :3, :3] @ to_link[..., :3], inv[..., :3, :3] @ to_link[..., 3:]
+                              + inv[..., :3, 3:]], dim=-1).reshape(b, -1, 12)
+        m = torch.gather(to_shape, 1, cand.shapes.reshape(b, -1, 1).expand(-1, -1, 12)).reshape(b, n, k, 3, 4)
+        local = (m[..., :3] * points.to(self.dtype)[:, :, None, None, :]).sum(-1) + m[..., 3]
         size = cand.size
         per_kind = {"box": lambda: box_sdf(local, size),
                     "capsule": lambda: capsule_sdf(local, size[..., 0], size[..., 1]),

@@ -1,0 +1,24 @@
+# Parameters of the affordance (AFM) and grasp_generation (GFM + optimisation) nodes.
+# Empty checkpoint paths load the shipped LEAP Hand / Open Set A models.
+affordance:
+  ros__parameters:
+    afm_checkpoint: ""
+    afm_steps: 10
+    points: 4096
+    service_name: /afforddex/generate_affordance
+    scene_cloud_topic: /afforddex/scene_cloud
+    affordance_topic: /afforddex/affordance
+grasp_generation:
+  ros__parameters:
+    afm_checkpoint: ""
+    gfm_checkpoint: ""
+    afm_steps: 10
+    gfm_steps: 20
+    num_grasps: 8
+    optimize_iterations: 200
+    service_timeout_s: 30.0
+    world_frame: world
+    service_name: /afforddex/plan_grasp
+    scene_cloud_topic: /afforddex/scene_cloud
+    intention_service: /afforddex/parse_intention
+    affordance_service: /afforddex/generate_affordance

@@ -1,0 +1,60 @@
+"""`afforddex plan` and `afforddex bench plan` as a user runs them; the planner's input checks."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from afforddex_core.planner import GraspPlanner, PlanningError
+from afforddex_core.planner_benchmark import _cloud
+
+CLI = [sys.executable, "-m", "afforddex_ros.cli"]
+
+
+def test_plan_prints_grasps_and_draws_a_png(tmp_path):
+    cloud = tmp_path / "mug.npy"
+    np.save(cloud, _cloud(4096, 0))
+    png, js = tmp_path / "plan.png", tmp_path / "grasps.json"
+    done = subprocess.run([*CLI, "plan", "--cloud", str(cloud), "--command", "use the mug by its handle", "--grasps",
+                           "3", "--iterations", "10", "--png", str(png), "--json", str(js)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "instruction: use the mug by contacting the handle" in done.stdout
+    assert done.stdout.count("\n   ") >= 3 and png.stat().st_size > 10_000 and js.exists()
+
+
+def test_plan_refuses_bad_files_clearly(tmp_path):
+    bad = tmp_path / "bad.npy"
+    np.save(bad, np.zeros((10, 2)))
+    done = subprocess.run([*CLI, "plan", "--cloud", str(bad), "--command", "lift the mug"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 2 and "N x 3" in done.stderr
+
+
+def test_bench_plan_prints_stage_figures():
+    done = subprocess.run([*CLI, "bench", "plan", "--calls", "2", "--grasps", "2", "--iterations", "5"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    for stage in ("intention", "afm", "gfm", "optimize", "total"):
+        assert stage in done.stdout
+
+
+@pytest.fixture(scope="module")
+def planner() -> GraspPlanner:
+    return GraspPlanner()
+
+
+def test_planner_input_checks(planner):
+    with pytest.raises(PlanningError, match="N x 3"):
+        planner.prepare_cloud(np.zeros((5, 4, 3)))
+    with pytest.raises(PlanningError, match="usable points"):
+        planner.prepare_cloud(np.full((100, 3), np.inf))
+    pts, notes = planner.prepare_cloud(np.concatenate([_cloud(5000, 1), np.full((3, 3), np.nan)]))
+    assert pts.shape == (4096, 3) and any("NaN" in n for n in notes)
+    with pytest.raises(PlanningError, match="neither a command nor an instruction"):
+        planner.plan(_cloud(4096, 0))
+    with pytest.raises(PlanningError, match="num_grasps"):
+        planner.plan(_cloud(4096, 0), command="lift the mug", num_grasps=1000)
