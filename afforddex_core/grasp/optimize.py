@@ -47,6 +47,7 @@ class OptimizeConfig:
     shape_candidates: int = 4  # hand shapes per point for its signed distance
     refresh_every: int = 25  # iterations between re-picking those points and shapes
     area_points: int = 384  # the affordance area is farthest-point thinned to this many points
+    area_candidates: int = 12  # area points per contact candidate, its nearest at the last refresh
 
 
 @dataclass
@@ -67,14 +68,21 @@ def _area_distance(points: torch.Tensor, area: torch.Tensor) -> torch.Tensor:
 
 
 class _NearCloud:
-    """The cloud points nearest each grasp's hand and their candidate hand shapes, re-picked now and then:
-    only points near the hand can enter it, so the penetration term needs no others."""
+    """The cloud points nearest each grasp's hand and their candidate hand shapes, and the affordance-area
+    points nearest each contact candidate, re-picked now and then: only points near the hand can enter
+    it, and a candidate's nearest area point is among its few nearest of the last refresh."""
 
-    def __init__(self, hand: HandModel, cloud: torch.Tensor, cfg: OptimizeConfig) -> None:
-        self.hand, self.cloud, self.cfg = hand, cloud, cfg
+    def __init__(self, hand: HandModel, cloud: torch.Tensor, area: torch.Tensor, cfg: OptimizeConfig) -> None:
+        self.hand, self.cloud, self.area, self.cfg = hand, cloud, area, cfg
 
     def refresh(self, pose: HandPose) -> None:
         with torch.no_grad():
+            if self.area.shape[0]:
+                contacts, _ = self.hand.contact_candidates(pose)
+                k = min(self.cfg.area_candidates, self.area.shape[0])
+                sq = ((contacts * contacts).sum(-1, keepdim=True) + (self.area * self.area).sum(-1)
+                      - 2.0 * contacts @ self.area.T)
+                self.area_near = self.area[sq.topk(k, dim=-1, largest=False).indices]  # (B, K, k, 3)
             spheres, radii = self.hand.penetration_spheres(pose)  # a cheap proxy of the hand's volume
             gap = (torch.cdist(self.cloud[None].expand(pose.batch, -1, -1), spheres) - radii).amin(-1)
             k = min(self.cfg.near_points, self.cloud.shape[0])
@@ -83,6 +91,12 @@ class _NearCloud:
 
     def penetration(self, pose: HandPose) -> torch.Tensor:
         return torch.relu(-self.hand.signed_distance_near(pose, self.points, self.candidates))
+
+    def area_distance(self, contacts: torch.Tensor) -> torch.Tensor:
+        """(B, K) distance of each contact candidate (B, K, 3) to the affordance area (+inf when empty)."""
+        if self.area.shape[0] == 0:
+            return torch.full(contacts.shape[:-1], float("inf"), dtype=contacts.dtype, device=contacts.device)
+        return (contacts[:, :, None] - self.area_near).norm(dim=-1).min(dim=-1).values
 
 
 @dataclass
@@ -102,10 +116,9 @@ def _thin(area: torch.Tensor, count: int) -> torch.Tensor:
     return area[torch.as_tensor(idx.astype(np.int64), device=area.device)]
 
 
-def loss_terms(hand: HandModel, pose: HandPose, near: _NearCloud, area: torch.Tensor, coarse: _Coarse,
-               cfg: OptimizeConfig) -> dict[str, torch.Tensor]:
+def loss_terms(hand: HandModel, pose: HandPose, near: _NearCloud, coarse: _Coarse, cfg: OptimizeConfig) -> dict[str, torch.Tensor]:
     contacts, _ = hand.contact_candidates(pose)
-    d_now = _area_distance(contacts, area)
+    d_now = near.area_distance(contacts)
     pulled = coarse.contact_near | (d_now < cfg.tau1)
     tips = hand.fingertips(pose)
     terms = {
@@ -145,12 +158,12 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
     q = joints.to(dt).clone().requires_grad_(True)
     optim = torch.optim.Adam([{"params": [t], "lr": cfg.lr_translation}, {"params": [r6], "lr": cfg.lr_rotation},
                               {"params": [q], "lr": cfg.lr_joints}])
-    near = _NearCloud(hand, cloud, cfg)
+    near = _NearCloud(hand, cloud, area, cfg)
     for i in range(cfg.iterations):
         pose = hand.forward(r6, t, q)
         if i % cfg.refresh_every == 0:
             near.refresh(pose)
-        terms = loss_terms(hand, pose, near, area, coarse, cfg)
+        terms = loss_terms(hand, pose, near, coarse, cfg)
         optim.zero_grad(set_to_none=True)
         terms["total"].sum().backward()
         optim.step()
@@ -159,5 +172,5 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
         rot = rot6d_to_matrix(r6)
         pose = hand.forward(rot, t, q_final)
         near.refresh(pose)
-        terms = loss_terms(hand, pose, near, area, coarse, cfg)
+        terms = loss_terms(hand, pose, near, coarse, cfg)
     return OptimizedGrasps(rot.detach(), t.detach(), q_final.detach(), {k: v.detach() for k, v in terms.items()})

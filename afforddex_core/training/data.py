@@ -28,8 +28,13 @@ def dataset_split(root: Path, split: str) -> tuple[Split, list[dict]]:
 
 
 def data_hash(root: Path) -> str:
-    """sha1 of the scene index: a checkpoint names the exact scenes it was trained on."""
-    return hashlib.sha1(Path(root, "index.json").read_bytes()).hexdigest()
+    """sha1 over the scene index and every scene file: a checkpoint names the exact data it was trained on
+    (the index alone would not change when labels are recomputed)."""
+    h = hashlib.sha1(Path(root, "index.json").read_bytes())
+    for path in sorted(Path(root, "scenes").glob("*.npz")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
 
 
 def split_objects(root: Path, split: str) -> tuple[set[str], set[str], set[str]]:

@@ -64,6 +64,7 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
         raise ValueError(f"split {cfg.split} has no training objects in {cfg.data}")
     torch.manual_seed(cfg.seed)
     train_set, val_set = make_datasets(cfg, train_objs, val_objs)
+    dhash = data_hash(Path(cfg.data))
     sentences = SentenceTable(train_set.sentences() + val_set.sentences(), cache=out if rank == 0 else None)
     task = make_task(cfg, sentences)
     task.model.to(device)
@@ -84,7 +85,7 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
     start_epoch, step, seconds, metrics = 0, 0, 0.0, {}
     if resume and (out / "last.pt").is_file():
         ck = checkpoint.load(out / "last.pt")
-        if ck.get("data_hash") != data_hash(Path(cfg.data)):
+        if ck.get("data_hash") != dhash:
             raise ValueError(f"{out}/last.pt was trained on other data; start a new run directory")
         task.model.load_state_dict(ck["model"])
         optim.load_state_dict(ck["optimizer"])
@@ -120,7 +121,7 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
             state = {"format": checkpoint.FORMAT, "kind": cfg.model, "model": task.model.state_dict(),
                      "optimizer": optim.state_dict(), "epoch": epoch + 1, "step": step, "seconds": seconds,
                      "model_config": task.model_config(), "train_config": cfg.to_dict(),
-                     "data_hash": data_hash(Path(cfg.data)), "metrics": metrics, "sentence_encoder": "minilm"}
+                     "data_hash": dhash, "metrics": metrics, "sentence_encoder": "minilm"}
             checkpoint.save_atomic(state, out / "last.pt")
         if world > 1:
             dist.barrier()
