@@ -46,6 +46,7 @@ class EvalConfig:
     afm_steps: int = 10
     gfm_steps: int = 20
     seed: int = 0
+    objects: str = "unseen"  # unseen: the split's unseen-category test objects; val: its seen-category ones
 
 
 @dataclass
@@ -69,16 +70,20 @@ class MethodResult:
 
 
 def _scenes(cfg: EvalConfig) -> list[dict]:
-    _, _, unseen = split_objects(Path(cfg.data), cfg.split)
+    _, val, unseen = split_objects(Path(cfg.data), cfg.split)
+    if cfg.objects not in ("unseen", "val"):
+        raise ValueError(f"objects must be 'unseen' or 'val', got {cfg.objects!r}")
+    chosen = unseen if cfg.objects == "unseen" else val
     index = json.loads(Path(cfg.data, "index.json").read_text())
     first = {}
-    for s in index:  # the first scene of each unseen test object
-        if s["object"] in unseen and s["object"] not in first and s["grasps"] > 0:
+    for s in index:  # the first scene of each chosen object
+        if s["object"] in chosen and s["object"] not in first and s["grasps"] > 0:
             first[s["object"]] = s
     return [first[o] for o in sorted(first)][:: cfg.stride]
 
 
-def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print) -> dict:
+def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print,
+             optimize: OptimizeConfig | None = None) -> dict:
     torch.manual_seed(cfg.seed)
     afm, _ = load_model(afm_path)
     nets = {name: load_model(p)[0] for name, p in gfms.items()}
@@ -87,7 +92,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     light = HandModel(dataclasses.replace(hand_cfg, surface_points=512))
     dense = HandModel(hand_cfg)
     coder = GraspCoder(light.lower, light.upper)
-    ocfg = dataclasses.replace(OptimizeConfig(), iterations=cfg.iterations)
+    ocfg = dataclasses.replace(optimize or OptimizeConfig(), iterations=cfg.iterations)
     scenes = _scenes(cfg)
     ious: list[float] = []
     part_ious: list[float] = []  # the ground-truth part mask as a predictor: an oracle reference
@@ -138,7 +143,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                 opt_pose = dense.forward(refined.rotation.double(), refined.translation.double(),
                                          refined.joints.double())
                 results[name].opt["moved"] += hand_chamfer(dense, raw_pose, opt_pose).numpy().tolist()
-    return {"split": cfg.split, "scenes": len(scenes), "affordance_items": len(ious),
+    return {"split": cfg.split, "objects": cfg.objects, "scenes": len(scenes), "affordance_items": len(ious),
             "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,
             "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
             "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()}}
@@ -146,7 +151,8 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
 
 def table(result: dict) -> str:
     """A Markdown table of an evaluate() result."""
-    lines = [f"Open-set evaluation on `{result['split']}` unseen categories: {result['scenes']} scenes, "
+    which = "unseen categories" if result.get("objects", "unseen") == "unseen" else "seen-category test objects"
+    lines = [f"Evaluation on `{result['split']}` {which}: {result['scenes']} scenes, "
              f"AFM Point IoU (threshold {result['iou_threshold']}) {result['point_iou']:.3f} over "
              f"{result['affordance_items']} maps (the ground-truth part mask as a predictor, an oracle: "
              f"{result['part_mask_oracle_iou']:.3f})", "",
