@@ -10,6 +10,9 @@ from pathlib import Path
 import typer
 
 
+COMMAND_ENV = "AFFORDDEX_TRAIN_COMMAND"  # the user's command line, carried into the torchrun children
+
+
 def _without_nproc(argv: list[str]) -> list[str]:
     out, skip = [], False
     for a in argv:
@@ -32,7 +35,8 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
         args = _without_nproc(sys.argv[1:])
         cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", f"--nproc_per_node={nproc}",
                "-m", "afforddex_ros.cli", *args]
-        raise typer.Exit(subprocess.call(cmd))
+        env = {**os.environ, COMMAND_ENV: " ".join(["afforddex", *sys.argv[1:]])}  # for the card
+        raise typer.Exit(subprocess.call(cmd, env=env))
     if threads:
         import torch
 
@@ -50,7 +54,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
 
     metrics = train(cfg, resume=resume, log=typer.echo)
     if int(os.environ.get("RANK", "0")) == 0:
-        card = write_card(Path(out), " ".join(["afforddex", *sys.argv[1:]]))
+        card = write_card(Path(out), os.environ.get(COMMAND_ENV) or " ".join(["afforddex", *sys.argv[1:]]))
         typer.echo(f"wrote {Path(out) / 'model.pt'} and {card}; final: {metrics}")
 
 
