@@ -9,7 +9,6 @@ from pathlib import Path
 
 import typer
 
-
 COMMAND_ENV = "AFFORDDEX_TRAIN_COMMAND"  # the user's command line, carried into the torchrun children
 
 
