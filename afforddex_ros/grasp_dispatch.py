@@ -37,6 +37,14 @@ from afforddex_ros.pointcloud import from_pointcloud2
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _LIFT_SETTLE_S = 1.0
+_STOP_S = 0.08  # the first stop's braking time (s); a refused stop is sent again with twice the time
+_STOP_TRIES = 3
+_STOP_MARGIN_S = 0.3  # how long past a stop's end the arm may take to report rest (s)
+_REST_VELOCITY = 0.01  # rad/s: below it a reported arm is at rest
+
+
+def _at_rest(msg) -> bool:
+    return len(msg.velocity) > 0 and float(np.max(np.abs(np.asarray(msg.velocity)))) < _REST_VELOCITY
 
 
 class _Latest:
@@ -110,6 +118,7 @@ class GraspDispatch(Node):
                 "FollowJointTrajectory action of the Gen3 controller"))
         self.hand_pub = self.create_publisher(JointState, hand_cmd, 10)
         self._busy = threading.Lock()
+        self._stop_sent = (0.0, _STOP_S)
         self.server = ActionServer(self, ExecuteGrasp, "/afforddex/execute_grasp", self.execute,
                                    goal_callback=self.on_goal, cancel_callback=self.on_cancel,
                                    callback_group=self.group)
@@ -125,8 +134,8 @@ class GraspDispatch(Node):
         return GoalResponse.ACCEPT
 
     def on_cancel(self, _goal) -> CancelResponse:
-        """Stop the arm at once; the goal's loop then ends the goal as canceled."""
-        self._hold_arm()
+        """Stop the arm at once; the goal's loop then sees it to rest and ends the goal as canceled."""
+        self._stop_sent = (self._now(), self._hold_arm())
         return CancelResponse.ACCEPT
 
     # ---- the goal -----------------------------------------------------------------------------
@@ -157,7 +166,8 @@ class GraspDispatch(Node):
                 time.sleep(2 * period)
                 continue
             last_tick = now
-            if handle.is_cancel_requested:  # on_cancel has stopped the arm already
+            if handle.is_cancel_requested:  # on_cancel has sent the stop already
+                self._see_arm_to_rest(*self._stop_sent)
                 handle.canceled()
                 return ExecuteGrasp.Result(success=False, message=f"canceled in the {last_phase or 'approach'} phase",
                                            max_tracking_error=monitor.max_tracking_error)
@@ -168,7 +178,7 @@ class GraspDispatch(Node):
             if verdict.status == "abort":
                 self.get_logger().error(f"grasp aborted: {verdict.reason}")
                 if "arm driver is silent" not in verdict.reason:
-                    self._hold_arm()
+                    self._see_arm_to_rest(self._now(), self._hold_arm())
                 handle.abort()
                 return ExecuteGrasp.Result(success=False, message=verdict.reason,
                                            max_tracking_error=monitor.max_tracking_error)
@@ -240,13 +250,13 @@ class GraspDispatch(Node):
                                                    time_from_start=s_to_duration(float(times[k]))))
         self._publish_arm(msg)
 
-    def _hold_arm(self, stop_s: float = 0.08) -> None:
+    def _hold_arm(self, stop_s: float = _STOP_S) -> float:
         """Decelerate to rest within `stop_s`: a cubic from the current motion to a point half a stopping
-        distance ahead, at zero velocity (no backwards jump to a stale position)."""
+        distance ahead, at zero velocity (no backwards jump to a stale position). Returns `stop_s`."""
         arm_msg, _ = self.arm_state.get()
         q, stamp = self._arm_positions(arm_msg)
         if q is None:
-            return
+            return stop_s
         names = list(arm_msg.name)
         try:
             v = np.array([arm_msg.velocity[names.index(n)] for n in self.arm.arm.names], dtype=float)
@@ -259,6 +269,30 @@ class GraspDispatch(Node):
         msg.points.append(JointTrajectoryPoint(positions=float_list(q_stop), velocities=[0.0] * len(q),
                                                time_from_start=s_to_duration(stop_s)))
         self._publish_arm(msg)
+        return stop_s
+
+    def _see_arm_to_rest(self, sent_at: float, stop_s: float) -> bool:
+        """Watch the arm's states after a stop was sent; while a fresh state shows it still moving, send a
+        longer stop from that state. A stale state or a late delivery can give the first stop a start that
+        the controller finds too fast and refuses, and then the arm would go on with the old motion."""
+        for attempt in range(_STOP_TRIES):
+            deadline = sent_at + stop_s + _STOP_MARGIN_S
+            while True:
+                msg, received = self.arm_state.get()
+                fresh = msg is not None and received is not None and received > sent_at + stop_s
+                if fresh and _at_rest(msg):
+                    return True
+                if self._now() > deadline and fresh:
+                    break  # still moving
+                if self._now() > deadline + _STOP_MARGIN_S:  # no fresh state at all: the driver is silent
+                    self.get_logger().error("no arm state after the stop; cannot tell whether the arm is at rest")
+                    return False
+                time.sleep(0.005)
+            if attempt + 1 < _STOP_TRIES:
+                self.get_logger().warning(f"the arm still moves {stop_s:.2f} s after a stop; sending a longer one")
+                sent_at, stop_s = self._now(), self._hold_arm(2.0 * stop_s)
+        self.get_logger().error("the arm did not come to rest after repeated stops")
+        return False
 
     def _follow_client(self, name: str):
         try:

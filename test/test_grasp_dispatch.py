@@ -116,7 +116,8 @@ def test_goal_runs_through_every_phase_and_succeeds(hardware):
 
 
 def _cancel_once(probe) -> tuple[float, float]:
-    """Start a goal, cancel it mid-approach; (dispatcher reaction + driver braking, end to end) in s."""
+    """Start a goal, cancel it mid-approach; (dispatcher reaction + driver braking, cancel request to the
+    driver's first state at rest) in s, on the ROS clock of this one machine."""
     run = GoalRun(probe, reachable_goal())
     run.wait_moving()
     assert np.max(np.abs(probe.messages("/joint_states")[-1].velocity)) > 0.05, "the arm should be moving"
@@ -125,10 +126,10 @@ def _cancel_once(probe) -> tuple[float, float]:
     wait_for(lambda: cancel.done(), 10, "cancel response")
     assert "canceled" in run.wait(10).result.message
 
-    def stopped_at():
+    def stopped_at():  # the driver's stamp of its first state at rest: the probe may take its time to hear it
         for arrived, msg in list(probe.received["/joint_states"]):
-            if arrived > asked and np.max(np.abs(msg.velocity)) < 1e-6:
-                return arrived
+            if arrived > asked and time_to_s(msg.header.stamp) > asked_ros and np.max(np.abs(msg.velocity)) < 1e-6:
+                return time_to_s(msg.header.stamp)
         return None
 
     t_stop = wait_for(stopped_at, 5, "the arm to stop")
@@ -139,11 +140,11 @@ def _cancel_once(probe) -> tuple[float, float]:
     reaction = time_to_s(hold.header.stamp) - asked_ros  # cancel request -> the dispatcher sends the stop
     braking = time_to_s(done.header.stamp) - time_to_s(preempt.header.stamp)  # the driver: stop received -> at rest
     print(f"cancel: stop sent after {1000 * reaction:.0f} ms, at rest {1000 * braking:.0f} ms after the driver got it; "
-          f"end to end as seen by the test {1000 * (t_stop - asked):.0f} ms")
+          f"at rest {1000 * (t_stop - asked_ros):.0f} ms after the cancel request")
     q = np.asarray(probe.messages("/joint_states")[-1].position)
     time.sleep(0.3)
     assert np.allclose(np.asarray(probe.messages("/joint_states")[-1].position), q), "the arm must stay put"
-    return reaction + braking, t_stop - asked
+    return reaction + braking, t_stop - asked_ros
 
 
 def test_cancel_stops_the_arm_within_200_ms(hardware):
