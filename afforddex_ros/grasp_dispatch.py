@@ -124,6 +124,11 @@ class GraspDispatch(Node):
                                    callback_group=self.group)
         self.get_logger().info(f"grasp_dispatch ready: /afforddex/execute_grasp -> {arm_cmd} + {hand_cmd}")
 
+    def destroy_node(self) -> None:
+        """Also take down the action server: rclpy leaves it answering goals after the node is gone."""
+        self.server.destroy()
+        super().destroy_node()
+
     def _now(self) -> float:
         return time.monotonic()
 
