@@ -4,7 +4,9 @@ Scene features come from a PointNet++ (computed once per cloud). At each flow st
 and xyz are concatenated with them into affordance features (the Perceiver IO input and output arrays);
 the latent array is learned latents plus a language token (sentence features) and a direction token,
 all shifted by the time embedding; an MLP maps the decoder output to a per-point velocity. The flow
-runs on x = 2a - 1 (affordance a in [0, 1]); sampling integrates 10 Euler steps by default.
+runs on x = 2a - 1 (affordance a in [0, 1]); sampling integrates 10 Euler steps by default, from noise
+drawn at a temperature (its standard deviation) of 0.5: chosen on Open Set A's validation objects, where it
+gave Point IoU 0.293 against 0.222 at 1.0 and 0.280 at 0 (the flow's mean path).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ class AFMConfig:
     heads: int = 4
     text_dim: int = 384
     steps: int = 10
+    temperature: float = 0.5  # standard deviation of the starting noise when sampling
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
 
     def to_dict(self) -> dict:
@@ -76,10 +79,14 @@ class AffordanceFlow(nn.Module):
 
     @torch.no_grad()
     def sample(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,
-               generator: torch.Generator | None = None) -> torch.Tensor:
-        """(B, N) affordance in [0, 1] for clouds (B, N, 3), sentence features (B, text_dim), one-hots (B, 6)."""
+               generator: torch.Generator | None = None, temperature: float | None = None) -> torch.Tensor:
+        """(B, N) affordance in [0, 1] for clouds (B, N, 3), sentence features (B, text_dim), one-hots (B, 6);
+        `temperature` scales the starting noise (default: the config's; 1 = the training prior)."""
+        scale = self.cfg.temperature if temperature is None else temperature
+        if not scale >= 0.0:
+            raise ValueError(f"temperature must be >= 0, got {scale}")
         local, scene = self.encode_scene(points)
-        x0 = torch.randn(points.shape[:2], generator=generator, device=points.device, dtype=points.dtype)
+        x0 = scale * torch.randn(points.shape[:2], generator=generator, device=points.device, dtype=points.dtype)
         x1 = euler_sample(lambda x, t: self.velocity(local, scene, x, t, text, direction), x0,
                           steps or self.cfg.steps)
         return ((x1 + 1.0) * 0.5).clamp(0.0, 1.0)
