@@ -173,7 +173,7 @@ class GraspPlanner:
         text, direction = self._condition(instruction, 1)
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed)
         pts = torch.from_numpy(points).to(self.device)[None]
-        return self.afm.sample(pts, text, direction, self.config.afm_steps, gen)[0].cpu().numpy()
+        return self.afm.predict(pts, text, direction, self.config.afm_steps, gen)[0].cpu().numpy()
 
     # ----- the facade -----
     def plan(self, cloud: np.ndarray, instruction: Instruction | None = None, command: str | None = None,

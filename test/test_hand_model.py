@@ -212,3 +212,28 @@ def test_near_shape_signed_distance_matches_the_full_one(hand):
     assert torch.allclose(near[inside], full[inside], atol=1e-6)
     assert (near - full)[full < 0.01].abs().max() < 2e-3
     assert torch.all(near >= full - 1e-6)  # never deeper than the truth
+
+
+def test_body_points_and_the_unchecked_forward_agree_with_the_separate_calls(hand):
+    torch.manual_seed(3)
+    b = 3
+    rot = torch.linalg.qr(torch.randn(b, 3, 3, dtype=F64))[0]
+    rot = rot * torch.linalg.det(rot)[:, None, None]  # proper rotations
+    trans, q = torch.randn(b, 3, dtype=F64) * 0.1, hand.lower + torch.rand(b, hand.n_dofs, dtype=F64) * (hand.upper - hand.lower)
+    pose = hand.forward(rot, trans, q)
+    fast = hand.forward_unchecked(rot, trans, q)
+    assert torch.allclose(pose.links, fast.links, atol=1e-12) and torch.allclose(pose.root, fast.root)
+    # the root link's chain frame is fixed for both hands, so forward takes the one-product path; the
+    # general path (root frame inverted per pose) gives the same links
+    assert hand._root_inverse is not None
+    saved, hand._root_inverse = hand._root_inverse, None
+    try:
+        general = hand.forward(rot, trans, q)
+    finally:
+        hand._root_inverse = saved
+    assert torch.allclose(general.links, pose.links, atol=1e-12)
+    contacts, tips, centres = hand.body_points(pose)
+    assert torch.allclose(contacts, hand.contact_candidates(pose)[0], atol=1e-12)
+    assert torch.allclose(tips, hand.fingertips(pose), atol=1e-12)
+    assert torch.allclose(centres, hand.penetration_spheres(pose)[0], atol=1e-12)
+    assert torch.allclose(hand.self_penetration(pose, centres), hand.self_penetration(pose))

@@ -106,3 +106,32 @@ def test_models_sample_in_range_and_shape():
     gfm = GraspFlow(GFMConfig(text_dim=8)).eval()
     x, origin = gfm.sample(pts, a, torch.rand(2, 8), torch.zeros(2, 6), count=3, steps=2)
     assert x.shape == (6, 25) and origin.shape == (6, 3)
+
+
+def test_afm_temperature_scales_the_starting_noise():
+    torch.manual_seed(0)
+    afm = AffordanceFlow(AFMConfig(text_dim=8)).eval()
+    pts, text, direction = torch.rand(1, 128, 3) * 0.1, torch.rand(1, 8), torch.zeros(1, 6)
+
+    def draw(seed: int, temperature: float | None) -> torch.Tensor:
+        return afm.sample(pts, text, direction, 3, torch.Generator().manual_seed(seed), temperature)
+
+    assert torch.equal(draw(1, 0.0), draw(2, 0.0))  # no noise: the flow's mean path, whatever the seed
+    assert not torch.equal(draw(1, 1.0), draw(2, 1.0))
+    assert torch.equal(draw(1, None), draw(1, AFMConfig().temperature))  # the config's default
+    with pytest.raises(ValueError, match="temperature"):
+        draw(1, -0.5)
+
+
+def test_afm_predict_averages_subsets_of_a_large_cloud():
+    torch.manual_seed(0)
+    afm = AffordanceFlow(AFMConfig(text_dim=8, subset_points=64, subsets=3)).eval()
+    text, direction = torch.rand(2, 8), torch.zeros(2, 6)
+    small = torch.rand(2, 64, 3) * 0.1  # at most subset_points: sampled directly
+    assert torch.equal(afm.predict(small, text, direction, 2, torch.Generator().manual_seed(4)),
+                       afm.sample(small, text, direction, 2, torch.Generator().manual_seed(4)))
+    large = torch.rand(2, 300, 3) * 0.1
+    a = afm.predict(large, text, direction, 2, torch.Generator().manual_seed(4))
+    b = afm.predict(large, text, direction, 2, torch.Generator().manual_seed(4))
+    assert a.shape == (2, 300) and torch.equal(a, b) and a.min() >= 0 and a.max() <= 1
+    assert not torch.equal(a, afm.predict(large, text, direction, 2, torch.Generator().manual_seed(5)))

@@ -32,6 +32,11 @@ class AFMConfig:
     text_dim: int = 384
     steps: int = 10
     temperature: float = 0.5  # standard deviation of the starting noise when sampling
+    # predict(): a larger cloud is seen as this many random subsets of the training cloud size (the
+    # PointNet++ radii and neighbour counts hold at that density), each spread back to every point by its
+    # nearest subset point, and averaged
+    subset_points: int = 1024
+    subsets: int = 4
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
 
     def to_dict(self) -> dict:
@@ -90,3 +95,23 @@ class AffordanceFlow(nn.Module):
         x1 = euler_sample(lambda x, t: self.velocity(local, scene, x, t, text, direction), x0,
                           steps or self.cfg.steps)
         return ((x1 + 1.0) * 0.5).clamp(0.0, 1.0)
+
+    @torch.no_grad()
+    def predict(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,
+                generator: torch.Generator | None = None, temperature: float | None = None) -> torch.Tensor:
+        """(B, N) affordance for clouds of any size: sample() on `subsets` random subsets of `subset_points`
+        points (all together in one batch), each subset's map spread to every point by its nearest subset
+        point, averaged. A cloud of at most `subset_points` points is sampled directly."""
+        b, n, _ = points.shape
+        m, k = self.cfg.subset_points, self.cfg.subsets
+        if n <= m or k < 1:
+            return self.sample(points, text, direction, steps, generator, temperature)
+        keys = torch.rand((b * k, n), generator=generator, device=points.device)
+        pick = keys.argsort(dim=-1)[:, :m]  # (B k, m) distinct random points per subset
+        clouds = points.repeat_interleave(k, dim=0)
+        subs = torch.gather(clouds, 1, pick[..., None].expand(-1, -1, 3))
+        maps = self.sample(subs, text.repeat_interleave(k, dim=0), direction.repeat_interleave(k, dim=0), steps,
+                           generator, temperature)
+        nearest = torch.cdist(clouds, subs).argmin(dim=-1)  # (B k, N)
+        return torch.gather(maps, 1, nearest).view(b, k, n).mean(dim=1)
+

@@ -1,7 +1,8 @@
 """Evaluate trained AFM and GFMs on a split's test objects of unseen categories.
 
-Affordance: Point IoU (threshold 0.5) of AFM samples against the ground truth on full 4096-point scene
-clouds, one sentence per group. Grasps: for each evaluated scene, the group of its first grasp; the
+Affordance: Point IoU (threshold 0.5) of AFM predictions (AffordanceFlow.predict: samples on random
+subsets of the training cloud size, averaged) against the ground truth on full 4096-point scene clouds,
+one sentence per group. Grasps: for each evaluated scene, the group of its first grasp; the
 pipeline's own AFM affordance conditions GFM; `grasps` samples per group, raw and after the
 affordance-guided optimisation; max penetration (object surface samples), simulation success (both
 criteria) and the hand chamfer moved by the optimisation. Objects are taken in name order, every
@@ -47,6 +48,8 @@ class EvalConfig:
     gfm_steps: int = 20
     seed: int = 0
     objects: str = "unseen"  # unseen: the split's unseen-category test objects; val: its seen-category ones
+    afm_temperature: float | None = None  # AFM starting-noise scale (None: the checkpoint's)
+    affordance_only: bool = False  # only the AFM Point IoU (no grasps)
 
 
 @dataclass
@@ -86,7 +89,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
              optimize: OptimizeConfig | None = None) -> dict:
     torch.manual_seed(cfg.seed)
     afm, _ = load_model(afm_path)
-    nets = {name: load_model(p)[0] for name, p in gfms.items()}
+    nets = {} if cfg.affordance_only else {name: load_model(p)[0] for name, p in gfms.items()}
     text = get_text_encoder("minilm")
     hand_cfg = load_hand_config("leap_right")
     light = HandModel(dataclasses.replace(hand_cfg, surface_points=512))
@@ -106,15 +109,18 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         for g, group in enumerate(meta["groups"]):
             sentence = group["sentences"][0]
             feats = text.encode([sentence])
-            pred = afm.sample(pts, feats, direction_one_hot(group["direction"])[None], cfg.afm_steps, gen)[0]
+            pred = afm.predict(pts, feats, direction_one_hot(group["direction"])[None], cfg.afm_steps, gen,
+                               cfg.afm_temperature)[0]
             gt = torch.from_numpy(z["affordance"][g].astype(np.float32))[None]
             ious.append(float(point_iou(pred[None], gt)))
             part_ious.append(float(point_iou(torch.from_numpy(z["part_mask"][g].astype(np.float32))[None], gt)))
+        if cfg.affordance_only:
+            continue
         # grasps for the group of the scene's first grasp, on the predicted affordance
         g = int(z["grasp_group"][0])
         group = meta["groups"][g]
         feats, onehot = text.encode([group["sentences"][0]]), direction_one_hot(group["direction"])[None]
-        affordance = afm.sample(pts, feats, onehot, cfg.afm_steps, gen)[0]
+        affordance = afm.predict(pts, feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature)[0]
         record = json.loads(Path(cfg.release, "objects", f"{s['object']}.json").read_text())["object"]
         obj = object_from_record(record)
         scene_from_object = z["scene_from_object"].astype(np.float64)
@@ -145,6 +151,8 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                 results[name].opt["moved"] += hand_chamfer(dense, raw_pose, opt_pose).numpy().tolist()
     return {"split": cfg.split, "objects": cfg.objects, "scenes": len(scenes), "affordance_items": len(ious),
             "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,
+            "afm_temperature": afm.cfg.temperature if cfg.afm_temperature is None else cfg.afm_temperature,
+            "afm_inference": f"{afm.cfg.subsets} random {afm.cfg.subset_points}-point subsets, averaged",
             "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
             "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()}}
 
@@ -155,7 +163,8 @@ def table(result: dict) -> str:
     lines = [f"Evaluation on `{result['split']}` {which}: {result['scenes']} scenes, "
              f"AFM Point IoU (threshold {result['iou_threshold']}) {result['point_iou']:.3f} over "
              f"{result['affordance_items']} maps (the ground-truth part mask as a predictor, an oracle: "
-             f"{result['part_mask_oracle_iou']:.3f})", "",
+             f"{result['part_mask_oracle_iou']:.3f}); AFM noise temperature {result.get('afm_temperature', 1.0)}",
+             "",
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
              "sim success, all six (%) | hand moved by optimisation (cm) |", "|---|---|---|---|---|---|---|"]
     for name, m in result["methods"].items():

@@ -16,6 +16,7 @@ All grasps of a request are optimised together as one batch with Adam.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import fpsample
@@ -51,6 +52,10 @@ class OptimizeConfig:
     refresh_every: int = 25  # iterations between re-picking those points and shapes
     area_points: int = 384  # the affordance area is farthest-point thinned to this many points
     area_candidates: int = 12  # area points per contact candidate, its nearest at the last refresh
+    # CPU: the batch is split over this many threads (0: one per CPU thread torch uses, at most one per
+    # 4 grasps). Grasps do not interact, so the result is the same; small tensors leave cores idle, and
+    # torch releases the GIL inside its ops and runs each thread's backward on that thread
+    workers: int = 0
 
 
 @dataclass
@@ -120,20 +125,19 @@ def _thin(area: torch.Tensor, count: int) -> torch.Tensor:
 
 
 def loss_terms(hand: HandModel, pose: HandPose, near: _NearCloud, coarse: _Coarse, cfg: OptimizeConfig) -> dict[str, torch.Tensor]:
-    contacts, _ = hand.contact_candidates(pose)
+    contacts, tips, spheres = hand.body_points(pose)
     d_now = near.area_distance(contacts)
     pulled = coarse.contact_near | (d_now < cfg.tau1)
-    tips = hand.fingertips(pose)
     terms = {
         "aff_dist": torch.where(pulled, d_now, torch.zeros_like(d_now)).sum(-1) / d_now.shape[-1],
         "aff_finger": ((tips - coarse.tips).norm(dim=-1) * coarse.tip_near).sum(-1),
         "pen": near.penetration(pose).sum(-1),
-        "spen": hand.self_penetration(pose),
+        "spen": hand.self_penetration(pose, spheres),
         "joint": hand.joint_limit_penalty(pose.joints),
     }
     if cfg.table_z is not None:
-        spheres, radii = hand.penetration_spheres(pose)
-        terms["table"] = torch.relu(cfg.table_z + cfg.table_margin - (spheres[..., 2] - radii)).sum(-1)
+        bottom = spheres[..., 2] - hand.sphere_radius
+        terms["table"] = torch.relu(cfg.table_z + cfg.table_margin - bottom).sum(-1)
     terms["total"] = sum(getattr(cfg, k) * v for k, v in terms.items())
     return terms
 
@@ -148,9 +152,28 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
                          f"{tuple(affordance.shape)}")
     if cfg.iterations < 0:
         raise ValueError("iterations must be >= 0")
+    if cfg.workers < 0:
+        raise ValueError("workers must be >= 0")
     dt = hand.dtype
     cloud, affordance = cloud.to(dt), affordance.to(dt)
     area = _thin(cloud[affordance > cfg.tau2], cfg.area_points)
+    b = rotation.shape[0]
+    workers = cfg.workers or min(torch.get_num_threads(), max(b // 4, 1))
+    if hand.device.type != "cpu" or workers <= 1 or b < 2:
+        return _optimize(hand, rotation, translation, joints, cloud, area, cfg)
+    parts = torch.arange(b).tensor_split(min(workers, b))
+    with ThreadPoolExecutor(len(parts)) as pool:
+        done = list(pool.map(lambda i: _optimize(hand, rotation[i], translation[i], joints[i], cloud, area, cfg),
+                             parts))
+    return OptimizedGrasps(torch.cat([d.rotation for d in done]), torch.cat([d.translation for d in done]),
+                           torch.cat([d.joints for d in done]),
+                           {k: torch.cat([d.terms[k] for d in done]) for k in done[0].terms})
+
+
+def _optimize(hand: HandModel, rotation: torch.Tensor, translation: torch.Tensor, joints: torch.Tensor,
+              cloud: torch.Tensor, area: torch.Tensor, cfg: OptimizeConfig) -> OptimizedGrasps:
+    """optimize_grasps on one thread: the cloud in the hand's dtype, the thinned affordance area."""
+    dt = hand.dtype
     with torch.no_grad():
         start = hand.forward(rotation.to(dt), translation.to(dt), joints.to(dt))
         tips = hand.fingertips(start)
@@ -160,10 +183,10 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
     t = translation.to(dt).clone().requires_grad_(True)
     q = joints.to(dt).clone().requires_grad_(True)
     optim = torch.optim.Adam([{"params": [t], "lr": cfg.lr_translation}, {"params": [r6], "lr": cfg.lr_rotation},
-                              {"params": [q], "lr": cfg.lr_joints}])
+                              {"params": [q], "lr": cfg.lr_joints}], foreach=True)
     near = _NearCloud(hand, cloud, area, cfg)
     for i in range(cfg.iterations):
-        pose = hand.forward(r6, t, q)
+        pose = hand.forward_unchecked(rot6d_to_matrix(r6), t, q)  # checked by the first forward above
         if i % cfg.refresh_every == 0:
             near.refresh(pose)
         terms = loss_terms(hand, pose, near, coarse, cfg)

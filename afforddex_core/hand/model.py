@@ -130,6 +130,11 @@ class HandModel:
         self._build_samples(seed)
         self._build_spheres(touching | _adjacent_pairs(self.chain))
         self._build_sdf_tables()
+        # what the grasp optimisation reads each step, gathered at once: contacts, fingertips, sphere centres
+        self._body_link = torch.cat([self.contact_link, self.tip_link, self.sphere_link])
+        self._body_local = torch.cat([self.contact_local, self.tip_local, self.sphere_local])
+        self._root_inverse = self._fixed_root_inverse()
+        self._bottom_row = torch.tensor([[[0.0, 0.0, 0.0, 1.0]]], dtype=dtype, device=self.device)
 
     # ----- construction -----
     def _limits(self) -> tuple[torch.Tensor, torch.Tensor]:
@@ -138,6 +143,15 @@ class HandModel:
         order = [names.index(j) for j in self.config.joints]
         return (torch.tensor(lo, dtype=self.dtype, device=self.device)[order],
                 torch.tensor(hi, dtype=self.dtype, device=self.device)[order])
+
+    def _fixed_root_inverse(self) -> torch.Tensor | None:
+        """The inverse of the root link's chain frame when no joint moves it (then one product per pose
+        less), else None."""
+        q = torch.stack([(self.lower + self.upper) / 2, self.lower + 0.3 * (self.upper - self.lower)])
+        frames = self.chain.forward_kinematics_tensor(q[:, self._to_chain]).index_select(0, self._link_frames[:1])
+        if not torch.allclose(frames[0, 0], frames[0, 1], atol=1e-9):
+            return None
+        return _rigid_inverse(frames[0, 0])
 
     def _tensor(self, a) -> torch.Tensor:
         return torch.as_tensor(np.asarray(a), dtype=self.dtype, device=self.device)
@@ -238,13 +252,20 @@ class HandModel:
         if not (rot.shape[0] == trans.shape[0] == q.shape[0]):
             raise ValueError(f"batch sizes differ: rotation {rot.shape[0]}, translation {trans.shape[0]}, "
                              f"joints {q.shape[0]}")
+        return self.forward_unchecked(rot, trans, q)
+
+    def forward_unchecked(self, rot: torch.Tensor, trans: torch.Tensor, q: torch.Tensor) -> HandPose:
+        """forward() without its input checks, for inner loops whose inputs were checked once: rotation
+        matrices (B, 3, 3), translations (B, 3), joints (B, J), all of the model's dtype and device."""
         b = q.shape[0]
-        root = torch.eye(4, dtype=self.dtype, device=self.device).repeat(b, 1, 1)
-        root[:, :3, :3], root[:, :3, 3] = rot, trans
+        bottom = self._bottom_row.expand(b, 1, 4)
+        root = torch.cat([torch.cat([rot, trans[:, :, None]], dim=-1), bottom], dim=1)
         # all frames at once (F, B, 4, 4), then ours: no per-frame Transform3d objects on the hot path
         frames = self.chain.forward_kinematics_tensor(q[:, self._to_chain]).index_select(0, self._link_frames)
         frames = frames.transpose(0, 1).expand(b, -1, 4, 4)  # (B, L, 4, 4); the root link comes first
-        links = _rigid_inverse(frames[:, :1]) @ frames  # relative to the configured root link
+        if self._root_inverse is not None:  # relative to the configured root link
+            return HandPose(root=root, links=(root @ self._root_inverse)[:, None] @ frames, joints=q)
+        links = _rigid_inverse(frames[:, :1]) @ frames
         return HandPose(root=root, links=root[:, None] @ links, joints=q)
 
     @staticmethod
@@ -272,9 +293,19 @@ class HandModel:
     def penetration_spheres(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor]:
         return self._apply(pose.links, self.sphere_link, self.sphere_local), self.sphere_radius
 
-    def self_penetration(self, pose: HandPose) -> torch.Tensor:
-        """(B,) sum over counted sphere pairs of their overlap depth (m); 0 = free."""
-        centres, radii = self.penetration_spheres(pose)
+    def body_points(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(contact candidates (B, K, 3), fingertips (B, F, 3), sphere centres (B, S, 3)) by one gather: what
+        the grasp optimisation reads at every step."""
+        out = self._apply(pose.links, self._body_link, self._body_local)
+        k, f = self.contact_local.shape[0], self.tip_local.shape[0]
+        return out[:, :k], out[:, k:k + f], out[:, k + f:]
+
+    def self_penetration(self, pose: HandPose, centres: torch.Tensor | None = None) -> torch.Tensor:
+        """(B,) sum over counted sphere pairs of their overlap depth (m); 0 = free. `centres`: the pose's
+        sphere centres when already at hand (body_points)."""
+        if centres is None:
+            centres, _ = self.penetration_spheres(pose)
+        radii = self.sphere_radius
         i, j = self.sphere_pairs
         d = (centres[:, i] - centres[:, j]).norm(dim=-1)
         return torch.relu(radii[i] + radii[j] - d).sum(-1)
