@@ -108,22 +108,3 @@ def test_optimisation_lowers_penetration_and_keeps_the_grasp(tiny):
     assert after.mean() <= 0.7 * before.mean(), (before, after)
     assert (out.translation - start_t).norm(dim=-1).max() < 0.03
 
-
-def test_optimisation_on_two_threads_gives_the_one_thread_result(tiny):
-    """The batch split over worker threads: grasps do not interact, so every grasp comes out the same."""
-    cfg = load_hand_config("leap_right")
-    light = HandModel(dataclasses.replace(cfg, surface_points=512))
-    z = load_scene(str(tiny / "scenes" / "cylinder_000_s0.npz"))
-    g = int(z["grasp_group"][0])
-    rows = np.flatnonzero(z["grasp_group"] == g)[:5]
-    pose = torch.from_numpy(z["hand_pose"][rows])
-    q = torch.from_numpy(z["joints"][rows])
-    pts, aff = torch.from_numpy(z["points"]), torch.from_numpy(z["affordance"][g].astype(np.float32))
-    one, two = (optimize_grasps(light, pose[:, :3, :3], pose[:, :3, 3] + 0.005, q, pts, aff,
-                                OptimizeConfig(iterations=30, workers=w)) for w in (1, 2))
-    assert torch.allclose(one.translation, two.translation, atol=1e-6)
-    assert torch.allclose(one.joints, two.joints, atol=1e-6) and torch.allclose(one.rotation, two.rotation, atol=1e-6)
-    assert set(one.terms) == set(two.terms) and all(torch.allclose(one.terms[k], two.terms[k], atol=1e-5)
-                                                    for k in one.terms)
-    with pytest.raises(ValueError, match="workers"):
-        optimize_grasps(light, pose[:, :3, :3], pose[:, :3, 3], q, pts, aff, OptimizeConfig(workers=-1))

@@ -16,7 +16,6 @@ All grasps of a request are optimised together as one batch with Adam.
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import fpsample
@@ -52,10 +51,6 @@ class OptimizeConfig:
     refresh_every: int = 25  # iterations between re-picking those points and shapes
     area_points: int = 384  # the affordance area is farthest-point thinned to this many points
     area_candidates: int = 12  # area points per contact candidate, its nearest at the last refresh
-    # CPU: the batch is split over this many threads (0: one per CPU thread torch uses, at most one per
-    # 4 grasps). Grasps do not interact, so the result is the same; small tensors leave cores idle, and
-    # torch releases the GIL inside its ops and runs each thread's backward on that thread
-    workers: int = 0
 
 
 @dataclass
@@ -152,28 +147,9 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
                          f"{tuple(affordance.shape)}")
     if cfg.iterations < 0:
         raise ValueError("iterations must be >= 0")
-    if cfg.workers < 0:
-        raise ValueError("workers must be >= 0")
     dt = hand.dtype
     cloud, affordance = cloud.to(dt), affordance.to(dt)
     area = _thin(cloud[affordance > cfg.tau2], cfg.area_points)
-    b = rotation.shape[0]
-    workers = cfg.workers or min(torch.get_num_threads(), max(b // 4, 1))
-    if hand.device.type != "cpu" or workers <= 1 or b < 2:
-        return _optimize(hand, rotation, translation, joints, cloud, area, cfg)
-    parts = torch.arange(b).tensor_split(min(workers, b))
-    with ThreadPoolExecutor(len(parts)) as pool:
-        done = list(pool.map(lambda i: _optimize(hand, rotation[i], translation[i], joints[i], cloud, area, cfg),
-                             parts))
-    return OptimizedGrasps(torch.cat([d.rotation for d in done]), torch.cat([d.translation for d in done]),
-                           torch.cat([d.joints for d in done]),
-                           {k: torch.cat([d.terms[k] for d in done]) for k in done[0].terms})
-
-
-def _optimize(hand: HandModel, rotation: torch.Tensor, translation: torch.Tensor, joints: torch.Tensor,
-              cloud: torch.Tensor, area: torch.Tensor, cfg: OptimizeConfig) -> OptimizedGrasps:
-    """optimize_grasps on one thread: the cloud in the hand's dtype, the thinned affordance area."""
-    dt = hand.dtype
     with torch.no_grad():
         start = hand.forward(rotation.to(dt), translation.to(dt), joints.to(dt))
         tips = hand.fingertips(start)
