@@ -47,6 +47,9 @@ $(STAMPS)/msgs: $(STAMPS)/build-deps $(MSG_SOURCES)
 
 $(STAMPS)/package: $(STAMPS)/msgs setup.py setup.cfg package.xml requirements/ros-jazzy.txt
 	$(PIP) install -q -r requirements/ros-jazzy.txt "torch==2.13.0"
+	# fpsample has no wheel for every CPython: built from source here, it needs pybind11's CMake files
+	# in the venv (the install below builds without isolation)
+	$(PIP) install -q "pybind11==3.0.1"
 	$(PIP) install -q -e ".[test]" --no-build-isolation
 	@touch $@
 

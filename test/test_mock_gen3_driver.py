@@ -79,7 +79,9 @@ def _three_point_run(probe, pub, q0: np.ndarray, final: np.ndarray) -> tuple[lis
     stamps = np.array([time_to_s(m.header.stamp) - start for _, m in states])
     order = np.argsort(stamps)
     stamps, qs = stamps[order], np.stack([positions(states[i][1]) for i in order])
-    during = stamps[(stamps > -0.1) & (stamps < 1.6)]
+    # the states around the motion, with the first one after it: states the probe did not get (its process
+    # stalled, the driver's history overflowed) show as a gap as well
+    during = stamps[stamps > -0.1][: int(np.searchsorted(stamps[stamps > -0.1], 1.6)) + 1]
     gap = float(np.max(np.diff(during))) if len(during) > 1 else float("inf")
     problems = []
     # The driver computes each state at its own stamp, so the timing is judged by stamps: not at the final point
