@@ -159,7 +159,7 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
     t = translation.to(dt).clone().requires_grad_(True)
     q = joints.to(dt).clone().requires_grad_(True)
     optim = torch.optim.Adam([{"params": [t], "lr": cfg.lr_translation}, {"params": [r6], "lr": cfg.lr_rotation},
-                              {"params": [q], "lr": cfg.lr_joints}], foreach=True)
+                              {"params": [q], "lr": cfg.lr_joints}], fused=True)
     near = _NearCloud(hand, cloud, area, cfg)
     for i in range(cfg.iterations):
         pose = hand.forward_unchecked(rot6d_to_matrix(r6), t, q)  # checked by the first forward above
