@@ -5,7 +5,8 @@ subsets of the training cloud size, averaged) against the ground truth on full 4
 one sentence per group. Grasps: for each evaluated scene, the group of its first grasp; the
 pipeline's own AFM affordance conditions GFM; `grasps` samples per group, raw and after the
 affordance-guided optimisation; max penetration (object surface samples), simulation success (both
-criteria) and the hand chamfer moved by the optimisation. Objects are taken in name order, every
+criteria), Q1 (eval/force_closure.py), the diversity of the group's samples (eval/diversity.py) and
+the hand chamfer moved by the optimisation. Objects are taken in name order, every
 `stride`-th, so that runs are reproducible and sized to fit.
 """
 
@@ -25,6 +26,8 @@ from afforddex_core.affordance.metrics import point_iou
 from afforddex_core.data.builder.rebuild import object_from_record
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.synthesis.hold_test import HoldTester
+from afforddex_core.eval.diversity import grasp_diversity
+from afforddex_core.eval.force_closure import grasp_q1
 from afforddex_core.eval.grasp_metrics import hand_chamfer, max_penetration
 from afforddex_core.eval.sim_success import simulate
 from afforddex_core.grasp.encoding import GraspCoder
@@ -55,8 +58,9 @@ class EvalConfig:
 @dataclass
 class MethodResult:
     name: str
-    raw: dict[str, list[float]] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": []})
-    opt: dict[str, list[float]] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "moved": []})
+    raw: dict[str, list] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "q1": [], "div": []})
+    opt: dict[str, list] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "q1": [], "div": [],
+                                                          "moved": []})
 
     def summary(self) -> dict[str, float]:
         out = {}
@@ -66,6 +70,9 @@ class MethodResult:
             out[f"{stage}_mean_pen_mm"] = float(pen.mean() * 1e3) if len(pen) else float("nan")
             out[f"{stage}_sim_paper_pct"] = float(100 * np.mean(d["paper"])) if d["paper"] else float("nan")
             out[f"{stage}_sim_all6_pct"] = float(100 * np.mean(d["all6"])) if d["all6"] else float("nan")
+            out[f"{stage}_q1"] = float(np.mean(d["q1"])) if d["q1"] else float("nan")
+            for key, attr in (("dt_cm", "translation_cm"), ("dr_deg", "rotation_deg"), ("dq_deg", "joints_deg")):
+                out[f"{stage}_{key}"] = float(np.mean([getattr(v, attr) for v in d["div"]])) if d["div"] else float("nan")
         if self.opt["moved"]:
             out["opt_moved_chamfer_cm"] = float(np.mean(self.opt["moved"]) * 100)
         out["grasps"] = len(self.raw["pen"])
@@ -124,8 +131,10 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         record = json.loads(Path(cfg.release, "objects", f"{s['object']}.json").read_text())["object"]
         obj = object_from_record(record)
         scene_from_object = z["scene_from_object"].astype(np.float64)
-        surface = obj.surface(4096, seed=0)[0]
-        surface_scene = torch.tensor(surface @ scene_from_object[:3, :3].T + scene_from_object[:3, 3])
+        surface, normals, _ = obj.surface(4096, seed=0)
+        surface_np = surface @ scene_from_object[:3, :3].T + scene_from_object[:3, 3]
+        surface_scene, normals_scene = torch.tensor(surface_np), normals @ scene_from_object[:3, :3].T
+        centre = 0.5 * (surface_np.min(0) + surface_np.max(0))
         object_from_scene = np.linalg.inv(scene_from_object)
         tester = HoldTester(hand_cfg, obj)
         idx = np.round(np.linspace(0, pts.shape[1] - 1, 512)).astype(int)
@@ -141,7 +150,11 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                     pen = max_penetration(dense, pose, surface_scene).numpy()
                     sim = simulate(dense, obj, object_from_scene, rr.double().numpy(), tt.double().numpy(),
                                    qq.double().numpy(), pen, tester)
+                    hand_pts, _, hand_links = dense.surface_points(pose)
                     d = getattr(results[name], stage)
+                    d["q1"] += grasp_q1(hand_pts.numpy(), hand_links.numpy(), surface_np, normals_scene, centre,
+                                        pen).tolist()
+                    d["div"].append(grasp_diversity(rr.double().numpy(), tt.double().numpy(), qq.double().numpy()))
                     d["pen"] += pen.tolist()
                     d["all6"] += sim.all_six.tolist()
                     d["paper"] += sim.paper.tolist()
@@ -166,11 +179,15 @@ def table(result: dict) -> str:
              f"{result['part_mask_oracle_iou']:.3f}); AFM noise temperature {result.get('afm_temperature', 1.0)}",
              "",
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
-             "sim success, all six (%) | hand moved by optimisation (cm) |", "|---|---|---|---|---|---|---|"]
+             "sim success, all six (%) | Q1 | dt (cm) | dr (deg) | dq (deg) | hand moved by optimisation (cm) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, m in result["methods"].items():
         for stage in ("raw", "opt"):
             moved = f"{m['opt_moved_chamfer_cm']:.2f}" if stage == "opt" and "opt_moved_chamfer_cm" in m else ""
             lines.append(f"| {name} | {'GFM' if stage == 'raw' else 'GFM + optimisation'} | "
                          f"{m[f'{stage}_median_pen_mm']:.2f} | {m[f'{stage}_mean_pen_mm']:.2f} | "
-                         f"{m[f'{stage}_sim_paper_pct']:.1f} | {m[f'{stage}_sim_all6_pct']:.1f} | {moved} |")
+                         f"{m[f'{stage}_sim_paper_pct']:.1f} | {m[f'{stage}_sim_all6_pct']:.1f} | "
+                         f"{m.get(f'{stage}_q1', float('nan')):.4f} | {m.get(f'{stage}_dt_cm', float('nan')):.2f} | "
+                         f"{m.get(f'{stage}_dr_deg', float('nan')):.2f} | {m.get(f'{stage}_dq_deg', float('nan')):.2f} | "
+                         f"{moved} |")
     return "\n".join(lines)
