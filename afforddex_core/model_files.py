@@ -1,7 +1,7 @@
-"""Trained models: load AFM and GFM checkpoints, and find the shipped ones.
+"""Trained models: load AFM, GFM and evaluator checkpoints, and find the shipped ones.
 
 The shipped checkpoints live in afforddex_core/checkpoints/<hand>_<split>/ (afm.pt, gfm.pt,
-gfm_language_only.pt, each with a model card); a user's own come from `afforddex train`.
+gfm_language_only.pt, evaluator.pt, each with a model card); a user's own come from `afforddex train`.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from pathlib import Path
 import torch
 
 from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
+from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
 from afforddex_core.nn.pointnet2 import PointNet2Config, SAScale
 from afforddex_core.training import checkpoint
@@ -31,7 +32,7 @@ def _pointnet(d: dict) -> PointNet2Config:
 
 
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[torch.nn.Module, dict]:
-    """(model in eval mode, checkpoint metadata) of an AFM or GFM checkpoint (model.pt or last.pt)."""
+    """(model in eval mode, checkpoint metadata) of an AFM, GFM or evaluator checkpoint (model.pt or last.pt)."""
     ck = checkpoint.load(Path(path))
     cfg = dict(ck["model_config"])
     cfg["pointnet"] = _pointnet(cfg["pointnet"])
@@ -39,6 +40,8 @@ def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[to
         model: torch.nn.Module = AffordanceFlow(AFMConfig(**cfg))
     elif ck["kind"] == "gfm":
         model = GraspFlow(GFMConfig(**cfg))
+    elif ck["kind"] == "evaluator":
+        model = GraspEvaluator(EvaluatorConfig(**cfg))
     else:
         raise ValueError(f"{path}: unknown model kind {ck['kind']!r}")
     model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in ck["model"].items()})

@@ -78,6 +78,8 @@ def eval_models(
     objects: str = typer.Option("unseen", help="unseen: unseen-category test objects; val: seen-category ones"),
     afm_temperature: float = typer.Option(None, min=0.0, help="AFM starting-noise scale (default: the model's)"),
     affordance_only: bool = typer.Option(False, "--affordance-only", help="only the AFM Point IoU"),
+    evaluator: Path = typer.Option(None, help="evaluator checkpoint for FID and R-precision (default: the shipped "
+                                   "one where there is one)"),
     out: Path = typer.Option(None, help="also write the result as JSON here"),
     seed: int = typer.Option(0),
 ) -> None:
@@ -95,8 +97,10 @@ def eval_models(
     cfg = EvalConfig(data=str(data), release=str(release), split=split, stride=stride, grasps=grasps,
                      iterations=iterations, seed=seed, objects=objects, afm_temperature=afm_temperature,
                      affordance_only=affordance_only)
+    evaluator = evaluator or (d / "evaluator.pt" if (d / "evaluator.pt").is_file() else None)
     result = evaluate(cfg, afm or d / "afm.pt", {"GFM (affordance)": gfm or d / "gfm.pt",
-                                                 "GFM (language only)": language_only or d / "gfm_language_only.pt"})
+                                                 "GFM (language only)": language_only or d / "gfm_language_only.pt"},
+                      evaluator_path=evaluator)
     typer.echo(table(result))
     if out is not None:
         out.write_text(json.dumps(result, indent=1))

@@ -1,4 +1,4 @@
-"""`afforddex train afm|gfm`: train a model on a rebuilt dataset (resumable; torchrun for several GPUs)."""
+"""`afforddex train afm|gfm|evaluator`: train a model on a rebuilt dataset (resumable; torchrun for several GPUs)."""
 
 from __future__ import annotations
 
@@ -51,19 +51,24 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
     from afforddex_core.training.cards import write_card
     from afforddex_core.training.loop import train
 
-    metrics = train(cfg, resume=resume, log=typer.echo)
+    try:
+        metrics = train(cfg, resume=resume, log=typer.echo)
+    except ValueError as e:  # data that cannot make this run (too few categories, other data than a resume's)
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
     if int(os.environ.get("RANK", "0")) == 0:
         card = write_card(Path(out), os.environ.get(COMMAND_ENV) or " ".join(["afforddex", *sys.argv[1:]]))
         typer.echo(f"wrote {Path(out) / 'model.pt'} and {card}; final: {metrics}")
 
 
 def train(
-    model: str = typer.Argument(..., help="afm (Affordance Flow Matching) | gfm (Grasp Flow Matching)"),
+    model: str = typer.Argument(..., help="afm (Affordance Flow Matching) | gfm (Grasp Flow Matching) | "
+                                "evaluator (the contrastive grasp-guidance evaluator for FID and R-precision)"),
     data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory (`afforddex data rebuild`)"),
     out: Path = typer.Option(None, help="run directory: checkpoints, metrics.csv, card.md (default runs/MODEL)"),
     split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | close_set | one_shot_a | one_shot_b"),
-    epochs: int = typer.Option(0, help="epochs (0: the CPU-sized default, 5 AFM / 8 GFM; the paper: 50 / 200)"),
-    batch: int = typer.Option(0, help="batch size (0: the paper's, 16 AFM / 64 GFM)"),
+    epochs: int = typer.Option(0, help="epochs (0: the CPU-sized default, 5 AFM / 8 GFM / 10 evaluator; the paper: 50 / 200)"),
+    batch: int = typer.Option(0, help="batch size (0: the paper's, 16 AFM / 64 GFM and evaluator)"),
     points: int = typer.Option(0, help="cloud points per sample (0: 1024 AFM / 512 GFM)"),
     lr: float = typer.Option(2e-4), lr_min: float = typer.Option(2e-5), weight_decay: float = typer.Option(5e-6),
     seed: int = typer.Option(0), workers: int = typer.Option(0, help="data loader worker processes"),
@@ -74,9 +79,9 @@ def train(
     threads: int = typer.Option(0, help="torch CPU threads (0: torch's default)"),
     language_only: bool = typer.Option(False, help="GFM only: the ablation without affordance (feature held at 0)"),
 ) -> None:
-    """Train AFM or GFM on a rebuilt dataset (resumable; several GPUs with --nproc)."""
-    if model not in ("afm", "gfm"):
-        typer.echo(f"error: MODEL must be afm or gfm, got {model!r}", err=True)
+    """Train AFM, GFM or the evaluator on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
+    if model not in ("afm", "gfm", "evaluator"):
+        typer.echo(f"error: MODEL must be afm, gfm or evaluator, got {model!r}", err=True)
         raise typer.Exit(2)
     if language_only and model != "gfm":
         typer.echo("error: --language-only is a GFM option", err=True)

@@ -108,3 +108,17 @@ def test_optimisation_lowers_penetration_and_keeps_the_grasp(tiny):
     assert after.mean() <= 0.7 * before.mean(), (before, after)
     assert (out.translation - start_t).norm(dim=-1).max() < 0.03
 
+
+
+def test_the_evaluator_learns_to_tell_grasp_groups_apart_on_the_tiny_dataset(tiny, tmp_path):
+    """Its contrastive loss goes down, batches hold every category, and the trained checkpoint loads."""
+    torch.set_num_threads(2)
+    cfg = TrainConfig(model="evaluator", data=str(tiny), out=str(tmp_path / "ev"), split="close_set", epochs=6,
+                      batch=16, points=256, val_items=32)
+    train(cfg, log=lambda _: None)
+    losses = _losses(tmp_path / "ev")
+    assert np.mean(losses[-2:]) < np.mean(losses[:2]), losses
+    model, meta = load_model(tmp_path / "ev" / "model.pt")
+    assert meta["kind"] == "evaluator" and not model.training
+    text = model.text_features(torch.randn(3, model.cfg.text_dim))
+    assert torch.allclose(text.norm(dim=-1), torch.ones(3))

@@ -27,6 +27,7 @@ from afforddex_core.data.builder.rebuild import object_from_record
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.synthesis.hold_test import HoldTester
 from afforddex_core.eval.diversity import grasp_diversity
+from afforddex_core.eval.feature_metrics import GROUND_TRUTH, FeatureMetrics
 from afforddex_core.eval.force_closure import grasp_q1
 from afforddex_core.eval.grasp_metrics import hand_chamfer, max_penetration
 from afforddex_core.eval.sim_success import simulate
@@ -93,12 +94,16 @@ def _scenes(cfg: EvalConfig) -> list[dict]:
 
 
 def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print,
-             optimize: OptimizeConfig | None = None) -> dict:
+             optimize: OptimizeConfig | None = None, evaluator_path: Path | None = None) -> dict:
+    """`evaluator_path`: a trained evaluator, for FID and R-precision (None: without them)."""
     torch.manual_seed(cfg.seed)
     afm, _ = load_model(afm_path)
     nets = {} if cfg.affordance_only else {name: load_model(p)[0] for name, p in gfms.items()}
     text = get_text_encoder("minilm")
     hand_cfg = load_hand_config("leap_right")
+    features = None
+    if evaluator_path is not None and not cfg.affordance_only:
+        features = FeatureMetrics(load_model(evaluator_path)[0], hand_cfg, text)
     light = HandModel(dataclasses.replace(hand_cfg, surface_points=512))
     dense = HandModel(hand_cfg)
     coder = GraspCoder(light.lower, light.upper)
@@ -126,6 +131,13 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         # grasps for the group of the scene's first grasp, on the predicted affordance
         g = int(z["grasp_group"][0])
         group = meta["groups"][g]
+        if features is not None:  # every group's guidance joins the pools; the ground truth of group g
+            entries = [features.guidance(meta["category"], f"{h['part']}/{h['direction']}", h["sentences"][0])
+                       for h in meta["groups"]]
+            rows = np.flatnonzero(z["grasp_group"] == g)[: cfg.grasps]
+            gt_pose = torch.from_numpy(z["hand_pose"][rows])
+            features.add(GROUND_TRUTH, entries[g], gt_pose[:, :3, :3], gt_pose[:, :3, 3],
+                         torch.from_numpy(z["joints"][rows]), pts[0])
         feats, onehot = text.encode([group["sentences"][0]]), direction_one_hot(group["direction"])[None]
         affordance = afm.predict(pts, feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature)[0]
         record = json.loads(Path(cfg.release, "objects", f"{s['object']}.json").read_text())["object"]
@@ -155,6 +167,8 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                     d["q1"] += grasp_q1(hand_pts.numpy(), hand_links.numpy(), surface_np, normals_scene, centre,
                                         pen).tolist()
                     d["div"].append(grasp_diversity(rr.double().numpy(), tt.double().numpy(), qq.double().numpy()))
+                    if features is not None:
+                        features.add(f"{name}/{stage}", entries[g], rr, tt, qq, pts[0])
                     d["pen"] += pen.tolist()
                     d["all6"] += sim.all_six.tolist()
                     d["paper"] += sim.paper.tolist()
@@ -167,7 +181,8 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
             "afm_temperature": afm.cfg.temperature if cfg.afm_temperature is None else cfg.afm_temperature,
             "afm_inference": f"{afm.cfg.subsets} random {afm.cfg.subset_points}-point subsets, averaged",
             "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
-            "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()}}
+            "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()},
+            "feature_metrics": {} if features is None else features.summary(cfg.seed)}
 
 
 def table(result: dict) -> str:
@@ -190,4 +205,11 @@ def table(result: dict) -> str:
                          f"{m.get(f'{stage}_q1', float('nan')):.4f} | {m.get(f'{stage}_dt_cm', float('nan')):.2f} | "
                          f"{m.get(f'{stage}_dr_deg', float('nan')):.2f} | {m.get(f'{stage}_dq_deg', float('nan')):.2f} | "
                          f"{moved} |")
+    fm = result.get("feature_metrics") or {}
+    if fm:
+        lines += ["", "In the evaluator's feature space (FID against the ground-truth grasps; R-precision in pools of 32):",
+                  "", "| grasps | FID | top-1 | top-2 | top-3 |", "|---|---|---|---|---|"]
+        for label, m in fm.items():
+            fid = f"{m['fid']:.3f}" if "fid" in m else ""
+            lines.append(f"| {label} | {fid} | {m['top1']:.3f} | {m['top2']:.3f} | {m['top3']:.3f} |")
     return "\n".join(lines)

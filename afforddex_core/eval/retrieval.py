@@ -31,7 +31,7 @@ def frechet_distance(a: np.ndarray, b: np.ndarray) -> float:
         eps = 1e-6 * np.eye(len(cov_a))
         root = linalg.sqrtm((cov_a + eps) @ (cov_b + eps))
     root = np.real(root)
-    return float(np.sum((mu_a - mu_b) ** 2) + np.trace(cov_a + cov_b - 2.0 * root))
+    return max(0.0, float(np.sum((mu_a - mu_b) ** 2) + np.trace(cov_a + cov_b - 2.0 * root)))  # >= 0 but for rounding
 
 
 def guidance_pools(categories: Sequence[str], actions: Sequence[str], rng: np.random.Generator,

@@ -12,7 +12,8 @@ def write_card(run: Path, command: str) -> Path:
     ck = checkpoint.load(run / "model.pt")
     cfg, metrics = ck["train_config"], ck.get("metrics", {})
     rows = list(csv.DictReader((run / "metrics.csv").open())) if (run / "metrics.csv").exists() else []
-    kind = {"afm": "Affordance Flow Matching", "gfm": "Grasp Flow Matching"}[ck["kind"]]
+    kind = {"afm": "Affordance Flow Matching", "gfm": "Grasp Flow Matching",
+            "evaluator": "Contrastive grasp-guidance evaluator"}[ck["kind"]]
     if ck["kind"] == "gfm" and not cfg.get("use_affordance", True):
         kind += " (language only: no affordance)"
     lines = [f"# {kind}: {run.name}", "",

@@ -8,12 +8,12 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
-MODELS = ("afm", "gfm")
+MODELS = ("afm", "gfm", "evaluator")
 
 
 @dataclass(frozen=True)
 class TrainConfig:
-    model: str  # afm | gfm
+    model: str  # afm | gfm | evaluator
     data: str  # a rebuilt scene directory (index.json + scenes/)
     out: str  # run directory: checkpoints, metrics.csv, card.md
     split: str = "open_set_a"
@@ -50,4 +50,5 @@ class TrainConfig:
 def defaults_for(model: str) -> dict:
     """The per-model defaults that differ from TrainConfig's."""
     return {"afm": {"batch": 16, "points": 1024, "epochs": 4},
-            "gfm": {"batch": 64, "points": 512, "epochs": 12}}[model]
+            "gfm": {"batch": 64, "points": 512, "epochs": 12},
+            "evaluator": {"batch": 64, "points": 512, "epochs": 10}}[model]

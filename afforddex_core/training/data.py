@@ -110,6 +110,23 @@ class GraspItems(_Scenes):
                 "rotation": pose[:3, :3], "translation": pose[:3, 3], "joints": torch.from_numpy(z["joints"][k])}
 
 
+class EvaluatorItems(GraspItems):
+    """GraspItems with what the evaluator's contrast needs: a match key (category, part, direction: the
+    grasp group) and the category of every item, for batches drawn from a few categories at a time."""
+
+    def __getitem__(self, i: int) -> dict:
+        item = super().__getitem__(i)
+        name, k = self.items[i]
+        z = self._scene(name)
+        group = z["meta"]["groups"][int(z["grasp_group"][k])]
+        item["match"] = f"{z['meta']['category']}/{group['part']}/{group['direction']}"
+        return item
+
+    def item_categories(self) -> list[str]:
+        category = {s["scene"]: s["category"] for s in self.scenes}
+        return [category[name] for name, _ in self.items]
+
+
 def collate(items: list[dict]) -> dict:
     out = {}
     for key in items[0]:

@@ -71,16 +71,22 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
     if hasattr(task, "to"):
         task.to(device)
     if cfg.limit:
-        train_set = Subset(train_set, range(min(cfg.limit, len(train_set))))
-    val_subset = Subset(val_set, range(min(cfg.val_items, len(val_set))))
+        train_set = Subset(train_set, task.subset_indices(len(train_set), cfg.limit))
+    val_subset = Subset(val_set, task.subset_indices(len(val_set), cfg.val_items))
     net = _LossNet(task)
     if world > 1:
         net = nn.parallel.DistributedDataParallel(net, device_ids=[device.index] if device.type == "cuda" else None)
     optim = torch.optim.Adam(task.model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    sampler = DistributedSampler(train_set, world, rank, seed=cfg.seed) if world > 1 else RandomSampler(
-        train_set, generator=torch.Generator().manual_seed(cfg.seed))
-    loader = DataLoader(train_set, batch_size=cfg.batch, sampler=sampler, collate_fn=collate,
-                        num_workers=cfg.workers, drop_last=len(train_set) >= cfg.batch * world)
+    if hasattr(task, "batch_sampler"):  # batches the task composes itself (the evaluator's categories)
+        if world > 1:
+            raise ValueError(f"{cfg.model} trains in one process (its batches are drawn by category)")
+        sampler = task.batch_sampler(_item_categories(train_set))
+        loader = DataLoader(train_set, batch_sampler=sampler, collate_fn=collate, num_workers=cfg.workers)
+    else:
+        sampler = DistributedSampler(train_set, world, rank, seed=cfg.seed) if world > 1 else RandomSampler(
+            train_set, generator=torch.Generator().manual_seed(cfg.seed))
+        loader = DataLoader(train_set, batch_size=cfg.batch, sampler=sampler, collate_fn=collate,
+                            num_workers=cfg.workers, drop_last=len(train_set) >= cfg.batch * world)
     total_steps = cfg.epochs * len(loader)
     start_epoch, step, seconds, metrics = 0, 0, 0.0, {}
     if resume and (out / "last.pt").is_file():
@@ -95,7 +101,7 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
     generator = torch.Generator(device=device).manual_seed(cfg.seed * 1000 + rank)
     for epoch in range(start_epoch, cfg.epochs):
         started = time.perf_counter()
-        if world > 1:
+        if hasattr(sampler, "set_epoch"):
             sampler.set_epoch(epoch)
         (train_set.dataset if isinstance(train_set, Subset) else train_set).epoch = epoch
         task.model.train()
@@ -131,6 +137,13 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
     if world > 1:
         dist.destroy_process_group()
     return metrics
+
+
+def _item_categories(items) -> list[str]:
+    if isinstance(items, Subset):
+        every = items.dataset.item_categories()
+        return [every[i] for i in items.indices]
+    return items.item_categories()
 
 
 @torch.no_grad()

@@ -5,11 +5,13 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import torch
 from torch import nn
 
 from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
 from afforddex_core.affordance.metrics import point_iou
+from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator, hand_object_cloud
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
 from afforddex_core.grasp.losses import gfm_losses
@@ -17,10 +19,12 @@ from afforddex_core.hand.config import load_hand_config
 from afforddex_core.hand.model import HandModel
 from afforddex_core.nn.flow import interpolate, one_step_estimate, sample_times
 from afforddex_core.training.config import TrainConfig
-from afforddex_core.training.data import AffordanceItems, GraspItems, _Scenes
+from afforddex_core.training.data import AffordanceItems, EvaluatorItems, GraspItems, _Scenes
+from afforddex_core.training.samplers import CategoryBatchSampler
 from afforddex_core.training.sentences import SentenceTable
 
 LOSS_HAND_POINTS = 256  # hand surface samples for the chamfer loss
+EVALUATOR_CATEGORIES = 8  # categories in each evaluator batch (supplement B.1)
 
 
 class Task:
@@ -38,6 +42,10 @@ class Task:
 
     def model_config(self) -> dict:
         return self.model.cfg.to_dict()
+
+    def subset_indices(self, available: int, count: int) -> list[int]:
+        """The items a run limited to `count` uses (and the validation items evaluated each epoch): the first."""
+        return list(range(min(count, available)))
 
     def _text(self, batch: dict, device: torch.device) -> torch.Tensor:
         return self.sentences(batch["text"]).to(device)
@@ -95,12 +103,50 @@ class GFMTask(Task):
         return {k: float(v) for k, v in self._terms(batch, self.model, generator).items()}
 
 
+class EvaluatorTask(Task):
+    """The contrastive evaluator on dataset grasps: hand-object clouds against their sentences."""
+
+    def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
+        super().__init__(cfg, sentences)
+        self.model = GraspEvaluator(EvaluatorConfig(text_dim=sentences.features.shape[1], object_points=cfg.points))
+        hand_cfg = load_hand_config(cfg.hand)
+        self.hand = HandModel(dataclasses.replace(hand_cfg, surface_points=self.model.cfg.hand_surface_points))
+
+    def to(self, device: torch.device) -> None:
+        self.hand = HandModel(self.hand.config, device=device)
+
+    def batch_sampler(self, item_categories: list[str]) -> CategoryBatchSampler:
+        # the supplement's 8 categories a batch, or all of a smaller dataset's
+        categories = min(EVALUATOR_CATEGORIES, len(set(item_categories)))
+        return CategoryBatchSampler(item_categories, self.cfg.batch, categories, self.cfg.seed)
+
+    def subset_indices(self, available: int, count: int) -> list[int]:
+        """Spread over all objects, so that a batch holds several categories to tell apart."""
+        return sorted({int(round(i)) for i in np.linspace(0, available - 1, min(count, available))})
+
+    def _terms(self, batch, model):
+        dev = next(model.parameters()).device
+        with torch.no_grad():
+            pose = self.hand.forward(batch["rotation"].to(dev), batch["translation"].to(dev), batch["joints"].to(dev))
+            points, flag = hand_object_cloud(self.hand, pose, batch["points"].to(dev), model.cfg.hand_points)
+        keys = batch["match"]
+        match = torch.tensor([[a == b for b in keys] for a in keys], device=dev)
+        return model.loss(points, flag, self._text(batch, dev), match)
+
+    def loss(self, batch, model, generator):
+        return {"total": self._terms(batch, model)[0]}
+
+    def validate(self, batch, generator):
+        loss, hit = self._terms(batch, self.model)
+        return {"loss": float(loss), "batch_top1": float(hit.float().mean())}
+
+
 def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Scenes, _Scenes]:
     """(training items, validation items, fixed subsets)."""
-    kind = AffordanceItems if cfg.model == "afm" else GraspItems
+    kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems}[cfg.model]
     return (kind(Path(cfg.data), train, cfg.points, cfg.seed),
             kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True))
 
 
 def make_task(cfg: TrainConfig, sentences: SentenceTable) -> Task:
-    return (AFMTask if cfg.model == "afm" else GFMTask)(cfg, sentences)
+    return {"afm": AFMTask, "gfm": GFMTask, "evaluator": EvaluatorTask}[cfg.model](cfg, sentences)
