@@ -74,6 +74,7 @@ class CloudFusion(Node):
         self.capturing = self.mode == "sliding_window"
         self.intrinsics = None
         self.received = {"depth": 0, "camera_info": 0, "pose": 0}
+        self.published = 0  # fused clouds published
         self.last_result: tuple[bool, str] | None = None
         self.cloud_pub = self.create_publisher(PointCloud2, cloud_topic, LATCHED)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -188,6 +189,7 @@ class CloudFusion(Node):
             return False, f"fusion failed: {exc}"
         stamp = self.get_clock().now().to_msg()
         self.cloud_pub.publish(to_pointcloud2({"xyz": cloud.points, "normal": cloud.normals}, self.world_frame, stamp))
+        self.published += 1
         return True, (f"fused {len(frames)} frames into {len(cloud.points)} points (received "
                       f"{self.received}, skipped {dict(self.collector.skipped)})")
 
@@ -205,7 +207,8 @@ class CloudFusion(Node):
                                   level=DiagnosticStatus.WARN if c.skipped else DiagnosticStatus.OK,
                                   message=c.last_reason or "ok")
         status.values = [KeyValue(key="accepted", value=str(c.accepted)),
-                         KeyValue(key="skipped", value=str(sum(c.skipped.values())))]
+                         KeyValue(key="skipped", value=str(sum(c.skipped.values()))),
+                         KeyValue(key="published", value=str(self.published))]
         status.values += [KeyValue(key=f"skipped_{k}", value=str(v)) for k, v in sorted(c.skipped.items())]
         status.values += [KeyValue(key=f"received_{k}", value=str(v)) for k, v in self.received.items()]
         msg = DiagnosticArray(status=[status])

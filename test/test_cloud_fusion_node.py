@@ -197,8 +197,36 @@ def test_finish_without_frames_says_why(probe, launch):
     assert not res.success and "no usable frames" in res.message
 
 
+def _fusion_counts(probe) -> dict[str, str]:
+    """cloud_fusion's latest /diagnostics values (received_*, accepted, skipped_*)."""
+    msgs = [m for m in probe.messages("/diagnostics") if m.status and m.status[0].name == "afforddex/cloud_fusion"]
+    return {v.key: v.value for v in msgs[-1].status[0].values} if msgs else {}
+
+
 def test_sliding_window_publishes_on_each_frame(probe, launch, demo_bag):
-    launch([fusion_node(mode="sliding_window", window_frames=3)], name="fusion_window")
+    """Six frames fused three at a time: a cloud for (nearly) every frame. Across processes a frame can be lost
+    before both ends of its topic matched, or a CameraInfo held back until the writer's next heartbeat (3 s
+    here): frames then wait for it and are fused together, one cloud for all. Such a replay is repeated, twice
+    at most (cloud_fusion keeps its CameraInfo), and every replay's counts are in the message."""
+    fusion = launch([fusion_node(mode="sliding_window", window_frames=3)], name="fusion_window")
     probe.collect(PointCloud2, CLOUD, LATCHED)
-    launch([replay_node(demo_bag, rate=3.0)], name="replay_window")
-    wait_for(lambda: len(probe.messages(CLOUD)) >= 4, 30, "several sliding-window clouds")
+    probe.collect(DiagnosticArray, "/diagnostics")
+    wait_for(lambda: "cloud_fusion ready" in fusion.output() and probe.node.count_publishers(CLOUD), 30,
+             "cloud_fusion and its cloud publisher")
+    tries = []
+    for attempt in range(3):
+        before = len(probe.messages(CLOUD))
+        counts = _fusion_counts(probe)
+        depth_before, published_before = int(counts.get("received_depth", 0)), int(counts.get("published", 0))
+        replay = launch([replay_node(demo_bag, rate=3.0)], name=f"replay_window{attempt}")
+        wait_for(lambda r=replay: "replay finished" in r.output(), 60, "the replay to finish")
+        time.sleep(2.5)  # the last frames' clouds and a diagnostics tick
+        clouds = len(probe.messages(CLOUD)) - before
+        counts = _fusion_counts(probe)
+        frames = int(counts.get("received_depth", 0)) - depth_before
+        published = int(counts.get("published", 0)) - published_before
+        tries.append({"clouds received": clouds, "frames received": frames, "clouds published": published, **counts})
+        replay.stop()
+        if clouds >= 4:
+            break
+    assert published >= 4 and clouds >= 4, f"sliding-window clouds per replay: {tries}"
