@@ -80,8 +80,10 @@ def train(
     language_only: bool = typer.Option(False, help="GFM only: the ablation without affordance (feature held at 0)"),
 ) -> None:
     """Train AFM, GFM or the evaluator on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
-    if model not in ("afm", "gfm", "evaluator"):
-        typer.echo(f"error: MODEL must be afm, gfm or evaluator, got {model!r}", err=True)
+    from afforddex_core.training.config import MODELS
+
+    if model not in MODELS:
+        typer.echo(f"error: MODEL must be one of {', '.join(MODELS)}, got {model!r}", err=True)
         raise typer.Exit(2)
     if language_only and model != "gfm":
         typer.echo("error: --language-only is a GFM option", err=True)

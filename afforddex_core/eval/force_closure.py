@@ -93,11 +93,11 @@ def grasp_q1(hand_points: np.ndarray, hand_links: np.ndarray, object_points: np.
     """(B,) Q1 of a batch of posed hands: hand surface samples (B, P, 3) with their link ids (P,), the
     object's surface samples (N, 3) and outward normals (N, 3) in the same frame, its centre (3,) and each
     grasp's max penetration (B,) in m (above 5 mm Q1 counts as 0)."""
-    tree = cKDTree(object_points)
+    tree, links = cKDTree(object_points), np.asarray(hand_links)
     out = np.zeros(len(hand_points))
     for i, pts in enumerate(np.asarray(hand_points, dtype=np.float64)):
         if penetration[i] > PENETRATION_LIMIT:
             continue
-        c, n = hand_contacts(pts, np.asarray(hand_links), object_points, object_normals, cfg, tree)
+        c, n = hand_contacts(pts, links, object_points, object_normals, cfg, tree)
         out[i] = q1_of_contacts(c, n, centre, cfg)
     return out

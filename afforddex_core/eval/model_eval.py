@@ -160,13 +160,13 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                                             ("opt", (refined.rotation, refined.translation, refined.joints))):
                     pose = dense.forward(rr.double(), tt.double(), qq.double())
                     pen = max_penetration(dense, pose, surface_scene).numpy()
-                    sim = simulate(dense, obj, object_from_scene, rr.double().numpy(), tt.double().numpy(),
-                                   qq.double().numpy(), pen, tester)
+                    r_np, t_np, q_np = (a.double().numpy() for a in (rr, tt, qq))
+                    sim = simulate(dense, obj, object_from_scene, r_np, t_np, q_np, pen, tester)
                     hand_pts, _, hand_links = dense.surface_points(pose)
                     d = getattr(results[name], stage)
                     d["q1"] += grasp_q1(hand_pts.numpy(), hand_links.numpy(), surface_np, normals_scene, centre,
                                         pen).tolist()
-                    d["div"].append(grasp_diversity(rr.double().numpy(), tt.double().numpy(), qq.double().numpy()))
+                    d["div"].append(grasp_diversity(r_np, t_np, q_np))
                     if features is not None:
                         features.add(f"{name}/{stage}", entries[g], rr, tt, qq, pts[0])
                     d["pen"] += pen.tolist()

@@ -129,8 +129,8 @@ class EvaluatorTask(Task):
         with torch.no_grad():
             pose = self.hand.forward(batch["rotation"].to(dev), batch["translation"].to(dev), batch["joints"].to(dev))
             points, flag = hand_object_cloud(self.hand, pose, batch["points"].to(dev), model.cfg.hand_points)
-        keys = batch["match"]
-        match = torch.tensor([[a == b for b in keys] for a in keys], device=dev)
+        keys = np.asarray(batch["match"])
+        match = torch.from_numpy(keys[:, None] == keys[None, :]).to(dev)
         return model.loss(points, flag, self._text(batch, dev), match)
 
     def loss(self, batch, model, generator):
