@@ -50,14 +50,30 @@ def launch(
 
 @app.command()
 def demo(
-    timeout: float = typer.Option(30.0, help="Seconds to wait for each step"),
+    command: str = typer.Option(None, help='what the person asks (default: "pick up the mug by its handle")'),
+    out: Path = typer.Option(Path("demo_output"), help="each run writes a new folder here: PNGs, MCAP, report"),
+    grasps: int = typer.Option(16, min=1, max=256, help="grasps asked of PlanGrasp"),
+    attempts: int = typer.Option(4, min=1, help="grasps executed at most until one lifts the mug"),
+    drivers_only: bool = typer.Option(False, "--drivers-only", help="only the mock drivers: one arm trajectory "
+                                                                    "and one hand pose, then the tracking error"),
+    timeout: float = typer.Option(120.0, help="Seconds to wait for each step"),
     ros_env: bool = typer.Option(False, "--ros-env", help="Use the current ROS network settings instead of an "
                                                            "isolated localhost domain (can reach real robots!)"),
 ) -> None:
-    """Run the end-to-end demo on mock hardware."""
-    from afforddex_ros.demo import run_demo
+    """Run the end-to-end demo on mock hardware: the demo bag's frames -> PlanGrasp -> ExecuteGrasp on the
+    MuJoCo twin; exits 0 only if the mug was lifted."""
+    if drivers_only:
+        from afforddex_ros.demo import run_demo
 
-    raise typer.Exit(run_demo(timeout=timeout, isolate=not ros_env))
+        raise typer.Exit(run_demo(timeout=min(timeout, 30.0), isolate=not ros_env))
+    from afforddex_core.perception.demo_bag import DEMO_COMMAND
+    from afforddex_ros.grasp_demo import DemoConfig, run_grasp_demo
+
+    if command is not None and not command.strip():
+        typer.echo("error: --command is empty", err=True)
+        raise typer.Exit(2)
+    raise typer.Exit(run_grasp_demo(DemoConfig(command=command or DEMO_COMMAND, out=out, grasps=grasps,
+                                               attempts=attempts, step_s=timeout, isolate=not ros_env)))
 
 
 @app.command("render-hand")

@@ -1,4 +1,5 @@
-"""`afforddex record`: write live topics to a rosbag2 MCAP bag (raw CDR, as received)."""
+"""Recording live topics to a rosbag2 MCAP bag (raw CDR, as received): `afforddex record`, and the demo's
+record of its run (TopicRecorder on a node of its own)."""
 
 from __future__ import annotations
 
@@ -8,10 +9,57 @@ from pathlib import Path
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from afforddex_core.perception.bags import TYPESTORE
 from afforddex_ros.msg_types import message_class
+
+
+class TopicRecorder:
+    """Writes every message of `topics` that `node` receives to a new MCAP bag. Topics are subscribed once a
+    publisher shows their type (`discover`, called until it returns nothing pending); `close` ends the bag."""
+
+    def __init__(self, node: Node, bag: Path, topics: list[str]) -> None:
+        if bag.exists():
+            raise FileExistsError(f"{bag} exists; choose a new bag folder")
+        self.node, self.bag = node, bag
+        self.lock = threading.Lock()
+        self.counts = dict.fromkeys(topics, 0)
+        self.pending = set(topics)
+        self.skipped: dict[str, str] = {}  # topic -> why it is not recorded
+        self.writer = Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        self.conns: dict[str, object] = {}
+        self.closed = False
+
+    def discover(self) -> set[str]:
+        """Subscribe the topics whose type is now known; the topics still pending."""
+        for name, types in self.node.get_topic_names_and_types():
+            if name not in self.pending:
+                continue
+            self.pending.discard(name)
+            msgtype = types[0]
+            if msgtype not in TYPESTORE.types:
+                self.skipped[name] = f"type {msgtype} is not in the Jazzy typestore"
+                continue
+            with self.lock:
+                self.conns[name] = self.writer.add_connection(name, msgtype, typestore=TYPESTORE)
+            self.node.create_subscription(message_class(msgtype), name,
+                                          lambda raw, topic=name: self._write(topic, raw), 100, raw=True)
+        return set(self.pending)
+
+    def _write(self, topic: str, raw: bytes) -> None:
+        with self.lock:
+            if not self.closed:
+                self.writer.write(self.conns[topic], time.time_ns(), raw)
+                self.counts[topic] += 1
+
+    def close(self) -> None:
+        with self.lock:
+            if not self.closed:
+                self.closed = True
+                self.writer.close()
 
 
 def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: float = 10.0) -> int:
@@ -20,40 +68,20 @@ def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: floa
         return 2
     rclpy.init()
     node = rclpy.create_node("afforddex_recorder")
-    lock = threading.Lock()
-    counts = dict.fromkeys(topics, 0)
-    writer = Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP)
-    writer.open()
-    conns = {}
+    recorder = TopicRecorder(node, bag, topics)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     spin = threading.Thread(target=executor.spin, daemon=True)
     spin.start()
-    code = 0
     try:
         deadline = time.monotonic() + discover_s
-        pending = set(topics)
-        while pending and time.monotonic() < deadline:
-            for name, types in node.get_topic_names_and_types():
-                if name in pending:
-                    msgtype = types[0]
-                    if msgtype not in TYPESTORE.types:
-                        print(f"warning: {name} has type {msgtype}, which the Jazzy typestore lacks; not recorded")
-                        pending.discard(name)
-                        continue
-                    conns[name] = writer.add_connection(name, msgtype, typestore=TYPESTORE)
-
-                    def on_raw(raw: bytes, topic=name) -> None:
-                        with lock:
-                            writer.write(conns[topic], time.time_ns(), raw)
-                            counts[topic] += 1
-
-                    node.create_subscription(message_class(msgtype), name, on_raw, 100, raw=True)
-                    pending.discard(name)
+        while recorder.discover() and time.monotonic() < deadline:
             time.sleep(0.1)
-        if pending:
-            print(f"warning: no publisher seen within {discover_s:.0f} s for {sorted(pending)}")
-        print(f"recording {sorted(conns)} to {bag}" + (f" for {duration:.1f} s" if duration else " (Ctrl-C stops)"))
+        for name, why in recorder.skipped.items():
+            print(f"warning: {name}: {why}; not recorded")
+        if recorder.pending:
+            print(f"warning: no publisher seen within {discover_s:.0f} s for {sorted(recorder.pending)}")
+        print(f"recording {sorted(recorder.conns)} to {bag}" + (f" for {duration:.1f} s" if duration else " (Ctrl-C stops)"))
         end = time.monotonic() + duration if duration > 0 else float("inf")
         while time.monotonic() < end:
             time.sleep(0.05)
@@ -62,9 +90,8 @@ def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: floa
     finally:
         executor.shutdown()
         spin.join(timeout=5.0)
-        with lock:
-            writer.close()
+        recorder.close()
         node.destroy_node()
         rclpy.try_shutdown()
-    print("recorded " + ", ".join(f"{t}: {n}" for t, n in counts.items()))
-    return code
+    print("recorded " + ", ".join(f"{t}: {n}" for t, n in recorder.counts.items()))
+    return 0

@@ -10,7 +10,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def test_demo_runs_and_passes():
-    res = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "demo"], cwd=REPO, capture_output=True,
+    res = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "demo", "--drivers-only"], cwd=REPO, capture_output=True,
                          text=True, timeout=180)
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-5000:]
