@@ -25,6 +25,7 @@ from afforddex_core.hand.config import load_hand_config
 from afforddex_core.hand.model import HandModel
 from afforddex_core.intention.instruction import UNKNOWN, Instruction
 from afforddex_core.intention.sentence import compose_sentence
+from afforddex_core.intention.validation import CommandError, check_command
 from afforddex_core.model_files import load_model, shipped_dir
 from afforddex_core.types import DexGrasp
 
@@ -62,6 +63,7 @@ class PlannerConfig:
     penetration_scale: float = 0.005  # m of penetration that costs one unit of score
     min_contact_links: int = 2  # fewer hand links touching the cloud costs half a unit of score
     max_extent: float = 0.6  # m: larger clouds get a limitation (the models saw single tabletop objects)
+    max_distance: float = 20.0  # m from the world origin: farther points are not a tabletop scene (units? frame?)
     min_height: float = 0.01  # m: flatter clouds hold no object
     seed: int = 0
     optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
@@ -127,9 +129,16 @@ class GraspPlanner:
         if not finite.all():
             notes.append(f"dropped {int((~finite).sum())} of {len(arr)} points with NaN/inf")
             arr = arr[finite]
+        far = np.linalg.norm(arr, axis=1) > self.config.max_distance
+        if far.any():
+            notes.append(f"dropped {int(far.sum())} of {len(arr)} points farther than {self.config.max_distance:.0f} m "
+                         f"from the world origin (up to {float(np.linalg.norm(arr, axis=1).max()):.3g} m: a cloud in "
+                         "millimetres, or in another frame?)")
+            arr = arr[~far]
         if len(arr) < self.config.min_points:
             raise PlanningError(f"the cloud has {len(arr)} usable points; at least {self.config.min_points} "
-                                "are needed (is the object inside the fusion workspace?)")
+                                "are needed (is the object inside the fusion workspace?)"
+                                + (f"; {notes[-1]}" if far.any() else ""))
         if len(arr) > self.config.max_points:
             rng = np.random.default_rng(self.config.seed)
             notes.append(f"thinned {len(arr)} points to {self.config.max_points} at random before sampling")
@@ -157,7 +166,12 @@ class GraspPlanner:
                 raise PlanningError(f"could not parse the command: {e}") from e
         if instruction is None:
             raise PlanningError("neither a command nor an instruction was given")
-        if not instruction.sentence:
+        if instruction.sentence:
+            try:
+                check_command(instruction.sentence)
+            except CommandError as e:
+                raise PlanningError(f"the instruction's sentence: {e}") from e
+        else:
             if instruction.category == UNKNOWN and instruction.part == UNKNOWN:
                 raise PlanningError("the instruction has no sentence, category or part to guide the models")
             instruction = dataclasses.replace(instruction, sentence=compose_sentence(

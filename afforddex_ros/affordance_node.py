@@ -36,6 +36,7 @@ class AffordanceNode(Node):
         service = declare(self, "service_name", "/afforddex/generate_affordance", "GenerateAffordance service")
         cloud_topic = declare(self, "scene_cloud_topic", "/afforddex/scene_cloud", "Latest fused scene cloud")
         out_topic = declare(self, "affordance_topic", "/afforddex/affordance", "Latest affordance cloud")
+        self.frame = declare(self, "world_frame", "world", "The frame clouds must be in (z up, table top at z = 0)")
         self.planner = GraspPlanner(afm or None, gfm or None, PlannerConfig(afm_steps=steps, afm_points=points))
         self.lock = threading.Lock()
         self.latest: PointCloud2 | None = None
@@ -54,6 +55,9 @@ class AffordanceNode(Node):
             msg = request.cloud if request.cloud.width * request.cloud.height > 0 else self.latest
             if msg is None:
                 raise PlanningError("the request has no cloud and no scene cloud has been received yet")
+            if msg.header.frame_id and msg.header.frame_id != self.frame:
+                raise PlanningError(f"the cloud is in frame {msg.header.frame_id!r}; this node works in "
+                                    f"{self.frame!r} (transform the cloud or set world_frame)")
             points, notes = self.planner.prepare_cloud(cloud_points(msg))
             instruction = self.planner.instruction_for(instruction_from_msg(request.instruction), None)
             with self.lock:

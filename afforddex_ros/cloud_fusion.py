@@ -27,6 +27,7 @@ from afforddex_core.perception.wrist_path import DEFAULT_CAMERA_MOUNT, WristCame
 from afforddex_core.robots.description import Pose
 from afforddex_core.robots.gen3 import GEN3_6DOF
 from afforddex_ros.conversions import time_to_s
+from afforddex_ros.guard import guarded
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare
 from afforddex_ros.pointcloud import to_pointcloud2
@@ -78,12 +79,12 @@ class CloudFusion(Node):
         self.last_result: tuple[bool, str] | None = None
         self.cloud_pub = self.create_publisher(PointCloud2, cloud_topic, LATCHED)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(Image, depth_topic, self.on_depth, 10)
-        self.create_subscription(CameraInfo, info_topic, self.on_info, 50)
+        self.create_subscription(Image, depth_topic, guarded(self, depth_topic, self.on_depth), 10)
+        self.create_subscription(CameraInfo, info_topic, guarded(self, info_topic, self.on_info), 50)
         if self.pose_source == "pose_topic":
-            self.create_subscription(PoseStamped, pose_topic, self.on_pose, 200)
+            self.create_subscription(PoseStamped, pose_topic, guarded(self, pose_topic, self.on_pose), 200)
         else:
-            self.create_subscription(JointState, joints_topic, self.on_joints, 200)
+            self.create_subscription(JointState, joints_topic, guarded(self, joints_topic, self.on_joints), 200)
         self.create_service(Trigger, "~/start_capture", self.on_start)
         self.create_service(Trigger, "~/finish_capture", self.on_finish)
         self.create_timer(1.0, self.publish_diagnostics)

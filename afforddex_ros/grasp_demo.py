@@ -145,6 +145,14 @@ def _wait(pred: Callable[[], object], timeout: float, what: str) -> None:
         time.sleep(0.05)
 
 
+class _PhaseLog(list):
+    """The phases an ExecuteGrasp goal reported, each once, in order."""
+
+    def note(self, phase: str, _progress: float) -> None:
+        if not self or self[-1] != phase:
+            self.append(phase)
+
+
 def _grasp_arrays(msg, hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p, q = msg.wrist_pose.position, msg.wrist_pose.orientation
     pose = pose_to_matrix((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
@@ -225,9 +233,8 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
     for i, g in enumerate(plan.grasps):
         if executed >= cfg.attempts:
             break
-        phases: list[str] = []
-        result = client.execute_grasp(g, cfg.step_s, lambda phase, _p: phases.append(phase)
-                                      if not phases or phases[-1] != phase else None)
+        phases = _PhaseLog()
+        result = client.execute_grasp(g, cfg.step_s, phases.note)
         moved = any(p in ("approach", "grasp") for p in phases)
         executed += moved
         report.attempts.append(Attempt(i + 1, float(g.score), moved, bool(result.lifted), result.message))

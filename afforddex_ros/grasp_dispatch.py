@@ -9,6 +9,7 @@ fails (before anything moves). Cancel holds the arm where it is.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from dataclasses import replace
@@ -37,6 +38,7 @@ from afforddex_ros.pointcloud import from_pointcloud2
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _LIFT_SETTLE_S = 1.0
+MAX_LIFT_M = 0.5  # the largest lift a goal may ask for (m)
 _STOP_S = 0.08  # the first stop's braking time (s); a refused stop is sent again with twice the time
 _STOP_TRIES = 3
 _STOP_MARGIN_S = 0.3  # how long past a stop's end the arm may take to report rest (s)
@@ -154,7 +156,7 @@ class GraspDispatch(Node):
         handle.publish_feedback(feedback)
         try:
             motion, object_z0 = self._plan(goal)
-        except (PlanError, GraspMessageError, RuntimeError) as err:
+        except (PlanError, GraspMessageError, RuntimeError, ValueError) as err:
             self.get_logger().error(f"grasp refused before any motion: {err}")
             handle.abort()
             return ExecuteGrasp.Result(success=False, message=f"planning failed: {err}")
@@ -215,6 +217,8 @@ class GraspDispatch(Node):
 
     def _plan(self, goal) -> tuple[GraspMotion, float | None]:
         target = goal_from_msg(goal.grasp, self.world_frame)
+        if not (math.isfinite(goal.lift_height) and 0.0 <= goal.lift_height <= MAX_LIFT_M):
+            raise GraspMessageError(f"lift_height must be 0 (the default) up to {MAX_LIFT_M} m, got {goal.lift_height}")
         deadline = self._now() + self.state_wait_s  # just after start, discovery may still be under way
         while True:
             arm_msg, arm_rx = self.arm_state.get()

@@ -22,6 +22,7 @@ from afforddex_core.robots.gen3 import GEN3_6DOF, GEN3_HOME
 from afforddex_msgs.msg import TrajectoryControllerStatus
 from afforddex_ros.conversions import time_to_s, trajectory_from_msg
 from afforddex_ros.fault_params import crash_if_due, declare_faults
+from afforddex_ros.guard import guarded
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare, float_list
 
@@ -50,7 +51,7 @@ class MockGen3Driver(Node):
         self.started = self._now()
         self.state_pub = self.create_publisher(JointState, state_topic, 10)
         self.status_pub = self.create_publisher(TrajectoryControllerStatus, status_topic, STATUS_QOS)
-        self.create_subscription(JointTrajectoryMsg, command_topic, self.on_trajectory, 10)
+        self.create_subscription(JointTrajectoryMsg, command_topic, guarded(self, command_topic, self.on_trajectory), 10)
         self.timer = self.create_timer(1.0 / rate, self.on_tick)
         self._publish_status(TrajectoryControllerStatus.IDLE, "waiting for a trajectory")
         self.get_logger().info(f"mock Gen3 ready: {command_topic} -> {state_topic} at {rate:.0f} Hz")

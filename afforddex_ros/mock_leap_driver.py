@@ -23,6 +23,7 @@ from afforddex_core.control.first_order import FirstOrderJoints
 from afforddex_core.robots.leap_hand import LEAP_HAND, allegro_to_model, driver_to_model, model_to_driver, ones_to_model
 from afforddex_msgs.srv import LeapEffort, LeapPosition, LeapPosVel, LeapPosVelEff, LeapVelocity
 from afforddex_ros.fault_params import crash_if_due, declare_faults
+from afforddex_ros.guard import guarded
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare, float_list
 
@@ -47,9 +48,9 @@ class MockLeapDriver(Node):
         self.started = self._now()
         self.last_tick = self.started
         self.state_pub = self.create_publisher(JointState, state_topic, 10)
-        self.create_subscription(JointState, "cmd_leap", self._command_handler("cmd_leap", driver_to_model), 10)
-        self.create_subscription(JointState, "cmd_allegro", self._command_handler("cmd_allegro", allegro_to_model), 10)
-        self.create_subscription(JointState, "cmd_ones", self._command_handler("cmd_ones", ones_to_model), 10)
+        self.create_subscription(JointState, "cmd_leap", guarded(self, "cmd_leap", self._command_handler("cmd_leap", driver_to_model)), 10)
+        self.create_subscription(JointState, "cmd_allegro", guarded(self, "cmd_allegro", self._command_handler("cmd_allegro", allegro_to_model)), 10)
+        self.create_subscription(JointState, "cmd_ones", guarded(self, "cmd_ones", self._command_handler("cmd_ones", ones_to_model)), 10)
         self.create_service(LeapPosition, "leap_position", self.on_position)
         self.create_service(LeapVelocity, "leap_velocity", self.on_velocity)
         self.create_service(LeapEffort, "leap_effort", self.on_effort)

@@ -35,6 +35,7 @@ from afforddex_core.sim.twin_scene import TwinScene
 from afforddex_msgs.msg import TrajectoryControllerStatus
 from afforddex_msgs.srv import LeapEffort, LeapPosition, LeapPosVel, LeapPosVelEff, LeapVelocity
 from afforddex_ros.conversions import time_to_s, trajectory_from_msg
+from afforddex_ros.guard import guarded
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare, float_list
 
@@ -82,8 +83,8 @@ class SimWorld(Node):
                                                 STATUS_QOS)
         self.object_pub = self.create_publisher(PoseStamped, "/afforddex/object_pose", 10)
         self.create_subscription(JointTrajectoryMsg, "/joint_trajectory_controller/joint_trajectory",
-                                 self.on_trajectory, 10)
-        self.create_subscription(JointState, "cmd_leap", self.on_cmd_leap, 10)
+                                 guarded(self, "joint_trajectory", self.on_trajectory), 10)
+        self.create_subscription(JointState, "cmd_leap", guarded(self, "cmd_leap", self.on_cmd_leap), 10)
         for srv, name in ((LeapPosition, "leap_position"), (LeapVelocity, "leap_velocity"), (LeapEffort, "leap_effort"),
                           (LeapPosVel, "leap_pos_vel"), (LeapPosVelEff, "leap_pos_vel_eff")):
             self.create_service(srv, name, self.on_leap_read)

@@ -5,11 +5,13 @@ from __future__ import annotations
 import unicodedata
 
 MAX_COMMAND_CHARS = 500
+# characters of shells, code and markup, not of a spoken command: such text is refused, never interpreted
+CODE_CHARACTERS = frozenset("`${}<>|;\\")
 
 
 class CommandError(ValueError):
     """A command that cannot be parsed; `kind` is one of empty, too_long, binary, not_english,
-    not_understood."""
+    not_understood, code."""
 
     def __init__(self, kind: str, message: str) -> None:
         super().__init__(message)
@@ -28,6 +30,10 @@ def check_command(command: object) -> str:
     bad = sum(1 for c in text if c == "\ufffd" or (unicodedata.category(c)[0] == "C" and c not in "\t\n\r"))
     if bad:
         raise CommandError("binary", f"the command contains {bad} control or undecodable characters (binary data?)")
+    code = sorted({c for c in text if c in CODE_CHARACTERS} | ({"&&"} if "&&" in text else set()))
+    if code:
+        raise CommandError("code", f"the command contains {' '.join(code)}: characters of code or shell syntax, "
+                                   "not of a spoken command")
     letters = [c for c in text if c.isalpha()]
     if not letters:
         raise CommandError("not_understood", "the command contains no words")

@@ -52,6 +52,8 @@ def intrinsics_from_camera_info(width: int, height: int, k) -> Intrinsics:
     k = np.asarray(k, dtype=float).reshape(-1)
     if k.size != 9 or not np.all(np.isfinite(k)) or k[0] <= 0 or k[4] <= 0:
         raise FrameError("bad_camera_info", f"camera info has no usable K matrix: {list(k)}")
+    if width <= 0 or height <= 0:
+        raise FrameError("bad_camera_info", f"camera info gives an image size of {width}x{height}")
     return Intrinsics(int(width), int(height), float(k[0]), float(k[4]), float(k[2]), float(k[5]))
 
 

@@ -119,9 +119,11 @@ class MllmParser:
             raise _Fallback(f"cannot reach {self.config.base_url}") from err
         except oa.OpenAIError as err:
             raise _Fallback(f"client error: {type(err).__name__}") from err
-        if not response.choices:
+        choices = getattr(response, "choices", None)
+        if not choices or getattr(choices[0], "message", None) is None:
             return None
-        return response.choices[0].message.content
+        content = choices[0].message.content
+        return content if isinstance(content, str) else None
 
     # ---- the result ---------------------------------------------------------------------------
     def _instruction(self, reply: MllmReply, world_from_camera: np.ndarray | None) -> Instruction:

@@ -9,6 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 Intention = Literal["use", "hold", "lift", "handover", "unknown"]
 Direction = Literal["front", "back", "left", "right", "up", "down", "unknown"]
+NAME_PATTERN = r"^[a-z][a-z' -]*$"
 
 
 class ReplyError(ValueError):
@@ -18,9 +19,10 @@ class ReplyError(ValueError):
 class MllmReply(BaseModel):
     model_config = ConfigDict(extra="ignore")
 
-    category: str = Field(min_length=1, max_length=64)
+    # an object or part name: words of letters, with spaces, hyphens or apostrophes between them
+    category: str = Field(min_length=1, max_length=64, pattern=NAME_PATTERN)
     intention: Intention
-    part: str = Field(min_length=1, max_length=64)
+    part: str = Field(min_length=1, max_length=64, pattern=NAME_PATTERN)
     direction: Direction
     reasoning: str = ""
 
