@@ -7,8 +7,9 @@ Calls      /afforddex/parse_intention and /afforddex/generate_affordance when th
            parsed there, the map predicted there); when one is not, the same stage runs in this process
            and the message says so.
 Publishes  /afforddex/grasp_markers (MarkerArray: the ranked hands), /afforddex/affordance.
-Service calls inside a service callback need a MultiThreadedExecutor and a reentrant callback group:
-the callback waits on the futures while other executor threads deliver the replies.
+A PlanGrasp callback waits for the replies of the services it calls. Those replies arrive on a helper node
+with an executor thread of its own: were they delivered by the service's executor, enough concurrent
+PlanGrasp requests would hold all of its threads waiting, and no thread would be left to deliver a reply.
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ import dataclasses
 import threading
 import time
 
+import rclpy
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2
@@ -68,13 +71,26 @@ class GraspGenerationNode(Node):
         self.latest: PointCloud2 | None = None
         group = ReentrantCallbackGroup()
         self.create_subscription(PointCloud2, cloud_topic, self._on_cloud, LATCHED, callback_group=group)
-        self.intention = self.create_client(ParseIntention, intention, callback_group=group)
-        self.affordance = self.create_client(GenerateAffordance, affordance, callback_group=group)
+        # the clients live on a helper node spun by its own thread (see the module docstring)
+        self.client_node = rclpy.create_node(f"{self.get_name()}_clients", namespace=self.get_namespace(),
+                                             context=self.context)
+        self.client_executor = SingleThreadedExecutor(context=self.context)
+        self.client_executor.add_node(self.client_node)
+        self.client_thread = threading.Thread(target=self.client_executor.spin, daemon=True)
+        self.client_thread.start()
+        self.intention = self.client_node.create_client(ParseIntention, intention)
+        self.affordance = self.client_node.create_client(GenerateAffordance, affordance)
         self.markers = self.create_publisher(MarkerArray, "/afforddex/grasp_markers", LATCHED)
         self.affordance_pub = self.create_publisher(PointCloud2, "/afforddex/affordance", LATCHED)
         self.create_service(PlanGrasp, service, self.on_plan, callback_group=group)
         self.get_logger().info(f"grasp_generation ready: service {service} (GFM {cfg.gfm_steps} steps, "
                                f"{iterations} optimisation iterations)")
+
+    def destroy_node(self) -> None:
+        self.client_executor.shutdown(timeout_sec=2.0)
+        self.client_thread.join(timeout=2.0)
+        self.client_node.destroy_node()
+        super().destroy_node()
 
     def _on_cloud(self, msg: PointCloud2) -> None:
         self.latest = msg
