@@ -9,6 +9,7 @@ PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 STAMPS := .stamps
 SYSTEM_PACKAGES := cmake g++ make libusb-1.0-0
+TEST_SYSTEM_PACKAGES := chromium  # the web viewer's browser test (headless)
 PYTEST_ARGS ?=
 
 MSG_SOURCES := $(shell find msg_defs/msg msg_defs/srv msg_defs/action -type f) msg_defs/CMakeLists.txt msg_defs/package.xml msg_defs/pyproject.toml
@@ -17,7 +18,7 @@ MSG_SOURCES := $(shell find msg_defs/msg msg_defs/srv msg_defs/action -type f) m
 demo: setup
 	$(VENV)/bin/afforddex demo
 
-test: setup
+test: setup $(STAMPS)/test-system
 	$(PY) -m pytest $(PYTEST_ARGS)
 
 setup: $(STAMPS)/package
@@ -25,6 +26,10 @@ setup: $(STAMPS)/package
 $(STAMPS)/system:
 	@PYTHON=$(PYTHON) SYSTEM_PACKAGES="$(SYSTEM_PACKAGES)" sh tools/ensure_system.sh
 	@mkdir -p $(STAMPS) && touch $@
+
+$(STAMPS)/test-system: $(STAMPS)/system
+	@PYTHON=$(PYTHON) SYSTEM_PACKAGES="$(TEST_SYSTEM_PACKAGES)" sh tools/ensure_system.sh
+	@touch $@
 
 $(STAMPS)/venv: $(STAMPS)/system
 	$(PYTHON) -m venv $(VENV)

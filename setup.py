@@ -25,7 +25,7 @@ setup(
         "numpy==2.2.6",
         "PyYAML==6.0.4",
         "typer==0.29.3",
-        "rich==15.0.0",
+        "rich==14.3.4",  # viser 1.1.1 needs rich < 15
         "torch==2.13.0",
         "pytorch-kinematics==0.10.0",
         "mujoco==4.0.0",
@@ -44,6 +44,7 @@ setup(
         "mink==1.3.0",
         "python-fcl==0.7.0.11",
         "manifold3d==3.5.4",
+        "viser==1.1.1",
     ],
     extras_require={
         "test": [
@@ -53,6 +54,7 @@ setup(
             "ros-jazzy-domain-coordinator==0.12.0",
             "ruff==0.14.0",
             "hypothesis==6.170.15",
+            "playwright==1.65.2",
         ],
     },
     package_data={

@@ -297,6 +297,60 @@ def execute(
     raise typer.Exit(0 if result.lifted else 1)
 
 
+@app.command()
+def view(
+    plan: Path = typer.Argument(None, help="a plan file (.npz) from `afforddex plan --save` or a demo run"),
+    live: bool = typer.Option(False, "--live", help="show the latest plan from the topics instead"),
+    host: str = typer.Option("127.0.0.1", help="address to serve on (0.0.0.0: reachable from other machines)"),
+    port: int = typer.Option(8080, min=1, max=65535),
+) -> None:
+    """Web viewer: the scene cloud in affordance colours and the grasps with a selector, at http://HOST:PORT."""
+    import time
+
+    import viser
+
+    from afforddex_core.hand.config import load_hand_config
+    from afforddex_core.hand.model import HandModel
+    from afforddex_core.viewer.plan_file import PlanFileError, load_plan
+    from afforddex_core.viewer.scene import PlanScene
+
+    if (plan is None) == (not live):
+        typer.echo("error: give a plan file or --live (not both)", err=True)
+        raise typer.Exit(2)
+    try:
+        view_plan = load_plan(plan) if plan is not None else None
+    except PlanFileError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from err
+    try:
+        server = viser.ViserServer(host=host, port=port, verbose=False)
+    except OSError as err:
+        typer.echo(f"error: cannot serve on {host}:{port}: {err}", err=True)
+        raise typer.Exit(2) from err
+    scene = PlanScene(server, HandModel(load_hand_config("leap_right")))
+    typer.echo(f"viewer at http://{host}:{server.get_port()} (Ctrl-C stops)", err=False)
+    try:
+        if view_plan is not None:
+            scene.show(view_plan)
+            while True:
+                time.sleep(1.0)
+        import rclpy
+
+        from afforddex_ros.viewer_live import LiveViewer
+
+        rclpy.init()  # the shell's ROS network: where the suite publishes
+        node = LiveViewer(scene)
+        try:
+            rclpy.spin(node)
+        finally:
+            node.destroy_node()
+            rclpy.try_shutdown()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.stop()
+
+
 @app.command("bench-ik")
 def bench_ik(poses: int = typer.Option(500, min=1, help="random reachable hand poses")) -> None:
     """IK success within 1 mm / 1 deg on random reachable hand poses, and the solve time."""

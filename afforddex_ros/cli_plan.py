@@ -26,6 +26,7 @@ def plan(
     grasps: int = typer.Option(8, min=1, max=256, help="how many grasps"),
     png: Path = typer.Option(Path("plan.png"), help="where to draw the affordance and the best grasps"),
     json_out: Path = typer.Option(None, "--json", help="also write the grasps as JSON"),
+    save: Path = typer.Option(None, help="also write the plan (.npz) for `afforddex view`"),
     afm: Path = typer.Option(None, help="AFM checkpoint (default: the shipped one)"),
     gfm: Path = typer.Option(None, help="GFM checkpoint (default: the shipped one)"),
     iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
@@ -60,6 +61,16 @@ def plan(
     hands = [(g.grasp.rotation, g.grasp.translation, g.grasp.joints) for g in result.grasps]
     plan_png(png, result.points, result.affordance, hands, planner.hand, ins.sentence)
     typer.echo(f"wrote {png}")
+    if save is not None:
+        import numpy as np
+
+        from afforddex_core.viewer.plan_file import PlanView, save_plan
+
+        save_plan(save, PlanView(result.points, result.affordance, np.stack([g.grasp.rotation for g in result.grasps]),
+                                 np.stack([g.grasp.translation for g in result.grasps]),
+                                 np.stack([g.grasp.joints for g in result.grasps]),
+                                 np.array([g.score for g in result.grasps]), ins.sentence))
+        typer.echo(f"wrote {save} (afforddex view {save})")
     if json_out is not None:
         json_out.write_text(json.dumps([{
             "hand": g.grasp.hand, "rotation": g.grasp.rotation.tolist(), "translation": g.grasp.translation.tolist(),

@@ -43,6 +43,7 @@ from afforddex_core.perception.demo_bag import DEMO_COMMAND, make_demo_bag
 from afforddex_core.perception.ros_formats import pose_to_matrix
 from afforddex_core.render.plan_png import plan_png
 from afforddex_core.resources import share_path
+from afforddex_core.viewer.plan_file import PlanView, save_plan
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_msgs.srv import PlanGrasp
 from afforddex_ros.planner_msgs import affordance_from_cloud
@@ -228,6 +229,10 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
     hand = HandModel(load_hand_config("leap_right"))
     points, affordance = affordance_from_cloud(plan.affordance)
     plan_png(cfg.out / "affordance.png", points, affordance, [], hand, f"affordance: {ins.sentence}")
+    arrays = [_grasp_arrays(g, hand) for g in plan.grasps]
+    save_plan(cfg.out / "plan.npz", PlanView(points, affordance, np.stack([a[0] for a in arrays]),
+                                             np.stack([a[1] for a in arrays]), np.stack([a[2] for a in arrays]),
+                                             np.array([g.score for g in plan.grasps]), ins.sentence))
 
     executed = 0
     for i, g in enumerate(plan.grasps):
@@ -307,7 +312,8 @@ def run_grasp_demo(cfg: DemoConfig = DemoConfig()) -> int:
     say("steps: " + ", ".join(f"{k} {v:.1f} s" for k, v in report.steps.items()))
     say(f"recorded {sum(recorder.counts.values())} messages on {sum(1 for v in recorder.counts.values() if v)} "
         f"topics to {run_dir / 'run_mcap'}; wrote {run_dir / 'affordance.png'}"
-        + (f", {run_dir / 'chosen_grasp.png'}" if report.lifted else "") + f", {run_dir / 'report.json'}")
+        + (f", {run_dir / 'chosen_grasp.png'}" if report.lifted else "") + f", {run_dir / 'report.json'}, "
+        f"{run_dir / 'plan.npz'} (afforddex view {run_dir / 'plan.npz'})")
     if code not in (0, None):
         say(f"[red]launcher ended with status {code}: {launch.reason}[/]")
     say("[bold green]object lifted: demo passed[/]" if report.lifted else "[bold red]object not lifted: demo failed[/]")
