@@ -18,6 +18,7 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/launch", sorted(glob("launch/*.py") + glob("launch/*.yaml"))),
         (f"share/{PACKAGE}/params", sorted(glob("params/*.yaml") + glob("params/*.xml"))),
+        (f"share/{PACKAGE}/rviz", sorted(glob("rviz/*.rviz"))),
     ],
     # Pinned; ROS 2 itself (rclpy, message packages, afforddex_msgs) comes from
     # the ROS 2 Jazzy wheels or a ROS installation and is listed in package.xml.
@@ -75,6 +76,7 @@ setup(
             "grasp_dispatch = afforddex_ros.grasp_dispatch:main",
             "sim_world = afforddex_ros.sim_world:main",
             "affordance = afforddex_ros.affordance_node:main",
+            "robot_description = afforddex_ros.robot_description_node:main",
             "grasp_generation = afforddex_ros.grasp_generation_node:main",
         ],
     },

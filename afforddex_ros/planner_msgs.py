@@ -12,6 +12,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from afforddex_core.hand.model import HandModel
 from afforddex_core.perception.ros_formats import matrix_to_pose
 from afforddex_core.planner import PlannedGrasp
+from afforddex_core.viewer.colours import affordance_colours
 from afforddex_msgs.msg import DexGrasp as DexGraspMsg
 from afforddex_ros.pointcloud import from_pointcloud2, to_pointcloud2
 
@@ -21,8 +22,15 @@ def cloud_points(msg: PointCloud2) -> np.ndarray:
     return from_pointcloud2(msg, ["x", "y", "z"])
 
 
+def packed_rgb(affordance: np.ndarray) -> np.ndarray:
+    """(N,) float32 whose bytes are 0x00RRGGBB of the affordance's inferno colour: RViz's RGB8 field."""
+    rgb = affordance_colours(np.asarray(affordance, dtype=np.float32)).astype(np.uint32)
+    return ((rgb[:, 0] << 16) | (rgb[:, 1] << 8) | rgb[:, 2]).view(np.float32)
+
+
 def affordance_cloud(points: np.ndarray, affordance: np.ndarray, frame: str, stamp=None) -> PointCloud2:
-    return to_pointcloud2({"xyz": points, "affordance": affordance}, frame, stamp)
+    """x y z, the affordance, and `rgb` (its inferno colour, for RViz's RGB8 colour transformer)."""
+    return to_pointcloud2({"xyz": points, "affordance": affordance, "rgb": packed_rgb(affordance)}, frame, stamp)
 
 
 def affordance_from_cloud(msg: PointCloud2) -> tuple[np.ndarray, np.ndarray]:

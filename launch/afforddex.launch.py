@@ -1,7 +1,10 @@
-"""ROS workstation route: `ros2 launch afforddex afforddex.launch.py use_mock_hardware:=true [use_twin:=true]`."""
+"""ROS workstation route: `ros2 launch afforddex afforddex.launch.py use_mock_hardware:=true [use_twin:=true]
+[rviz:=true]`. robot_state_publisher (from the ROS installation) turns the robot_description node's merged
+joint states into TF; rviz2 opens the package's configuration."""
 
 import os
 
+import yaml
 from ament_index_python.packages import get_package_share_directory
 from launch.actions import DeclareLaunchArgument
 from launch.conditions import IfCondition
@@ -16,6 +19,11 @@ def generate_launch_description() -> LaunchDescription:
     params = os.path.join(share, "params")
     use_mock = LaunchConfiguration("use_mock_hardware")
     use_twin = LaunchConfiguration("use_twin")
+    rviz = LaunchConfiguration("rviz")
+    with open(os.path.join(params, "grasp_dispatch.yaml")) as f:  # the arm's base pose, as the dispatcher has it
+        base = yaml.safe_load(f)["grasp_dispatch"]["ros__parameters"]["base_pose"]
+    from afforddex_ros.robot_description_node import robot_urdf
+
     mock_only = IfCondition(PythonExpression(["'", use_mock, "' == 'true' and '", use_twin, "' != 'true'"]))
     return LaunchDescription([
         DeclareLaunchArgument(
@@ -24,6 +32,7 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument(
             "use_twin", default_value="false",
             description="Start the MuJoCo twin (sim_world) instead of the mock drivers"),
+        DeclareLaunchArgument("rviz", default_value="false", description="Start rviz2 with the AffordDex view"),
         DeclareLaunchArgument(
             "intention_backend", default_value="rule",
             description="rule (offline parser) or mllm (OpenAI-compatible server; see params/intention.yaml)"),
@@ -42,4 +51,12 @@ def generate_launch_description() -> LaunchDescription:
              parameters=[os.path.join(params, "planner.yaml")]),
         Node(package="afforddex", executable="grasp_dispatch", name="grasp_dispatch", output="screen",
              parameters=[os.path.join(params, "grasp_dispatch.yaml")]),
+        Node(package="afforddex", executable="cloud_fusion", name="cloud_fusion", output="screen"),
+        Node(package="afforddex", executable="robot_description", name="robot_description", output="screen",
+             parameters=[{"base_pose": base}]),
+        Node(package="robot_state_publisher", executable="robot_state_publisher", name="robot_state_publisher",
+             output="screen", parameters=[{"robot_description": robot_urdf(base)}],
+             remappings=[("joint_states", "/afforddex/robot_joint_states")]),
+        Node(package="rviz2", executable="rviz2", name="rviz2", output="screen", condition=IfCondition(rviz),
+             arguments=["-d", os.path.join(share, "rviz", "afforddex.rviz")]),
     ])

@@ -17,8 +17,9 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
+from afforddex_core.viewer.colours import affordance_colours
 from afforddex_core.viewer.plan_file import PlanView, save_plan
-from afforddex_core.viewer.scene import HAND_COLOUR, affordance_colours
+from afforddex_core.viewer.scene import HAND_COLOUR
 from ros_fixtures import wait_for
 
 REPO = Path(__file__).resolve().parents[1]

@@ -46,8 +46,14 @@ def _geom_xml(g: Geom, index: int, link: str) -> list[str]:
     return out
 
 
-def to_urdf(desc: RobotDescription) -> str:
+def to_urdf(desc: RobotDescription, world_from_root: Pose | None = None) -> str:
+    """URDF text of the description; with `world_from_root`, a `world` link is its root, fixed at that pose
+    (robot_state_publisher then puts the robot where it stands in the world frame)."""
     lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(desc.name)}>"]
+    if world_from_root is not None:
+        root = desc.tree_order()[0].name
+        lines += ['  <link name="world"/>', '  <joint name="world_to_base" type="fixed">',
+                  f'    <parent link="world"/><child link="{root}"/>{_origin(world_from_root)}', "  </joint>"]
     for link in desc.tree_order():
         com, diag = link.inertia()
         lines.append(f'  <link name="{link.name}">')

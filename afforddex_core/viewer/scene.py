@@ -8,17 +8,12 @@ import threading
 import numpy as np
 import torch
 import viser
-from matplotlib import colormaps
 
 from afforddex_core.hand.model import HandModel
+from afforddex_core.viewer.colours import affordance_colours
 from afforddex_core.viewer.plan_file import PlanView
 
 HAND_COLOUR = (60, 200, 90)
-
-
-def affordance_colours(affordance: np.ndarray) -> np.ndarray:
-    """(N, 3) uint8 inferno colours of affordance values in [0, 1]."""
-    return (colormaps["inferno"](np.clip(affordance, 0.0, 1.0))[:, :3] * 255).astype(np.uint8)
 
 
 class PlanScene:
