@@ -6,17 +6,21 @@ from pathlib import Path
 
 import numpy as np
 
+from afforddex_core import input_limits
+from afforddex_core.input_limits import check_size
+
 
 def read_cloud(path: str | Path) -> np.ndarray:
     """(N, 3) float32 points; raises ValueError with the reason for a file that holds no usable cloud."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no cloud file at {path}")
+    check_size(path, input_limits.MAX_CLOUD_FILE_BYTES, "cloud file")
     suffix = path.suffix.lower()
     if suffix == ".npy":
-        pts = np.load(path)
+        pts = np.load(path, allow_pickle=False)
     elif suffix == ".npz":
-        with np.load(path) as z:
+        with np.load(path, allow_pickle=False) as z:
             if "points" not in z.files:
                 raise ValueError(f"{path} has no 'points' array (it has {z.files})")
             pts = z["points"]

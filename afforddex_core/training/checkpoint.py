@@ -7,6 +7,7 @@ inference needs (weights, model config, train config, data hash, final metrics) 
 from __future__ import annotations
 
 import os
+import pickle
 from pathlib import Path
 
 import torch
@@ -21,11 +22,23 @@ def save_atomic(obj: dict, path: Path) -> None:
     os.replace(tmp, path)
 
 
+MAX_CHECKPOINT_BYTES = 2 * 2**30
+
+
 def load(path: Path) -> dict:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
-    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    if path.stat().st_size > MAX_CHECKPOINT_BYTES:
+        raise ValueError(f"{path} has {path.stat().st_size / 2**20:.0f} MB; a checkpoint is at most "
+                         f"{MAX_CHECKPOINT_BYTES // 2**20} MB")
+    try:  # tensors and plain containers only: a checkpoint from elsewhere cannot run code when loaded
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as err:
+        raise ValueError(f"{path} is not an AffordDex checkpoint: it holds more than tensors and plain values "
+                         f"({str(err).splitlines()[0]})") from err
+    except (RuntimeError, EOFError) as err:
+        raise ValueError(f"{path} is not a readable checkpoint: {err}") from err
     if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT or "model" not in ckpt:
         raise ValueError(f"{path} is not an AffordDex checkpoint (format {FORMAT})")
     return ckpt

@@ -23,10 +23,12 @@ import open3d as o3d
 import torch
 import trimesh
 
+from afforddex_core import input_limits
 from afforddex_core.data.objects.instance import LabelledMesh, ObjectError, ObjectInstance
 from afforddex_core.data.objects.supports import SUPPORTS
 from afforddex_core.data.semantics import semantic_table
 from afforddex_core.hand.object_sdf import SdfGrid
+from afforddex_core.input_limits import check_size
 
 GRID = 64  # cells per side of the sdf grids
 MARGIN = 0.03  # m around the object
@@ -92,10 +94,15 @@ def load_user_object(mesh_path: Path, labels_path: Path | None = None, index: in
         if not p.is_file():
             raise ObjectError(f"{p} does not exist")
     try:
+        check_size(mesh_path, input_limits.MAX_MESH_BYTES, "mesh")
+        check_size(labels_path, input_limits.MAX_MESH_BYTES, "label file")
         mesh = trimesh.load(mesh_path, force="mesh", process=False)  # keep the face order the labels follow
         labels = json.loads(labels_path.read_text())
     except (ValueError, OSError) as exc:
         raise ObjectError(f"cannot read {mesh_path.name} / {labels_path.name}: {exc}") from exc
+    if len(mesh.faces) > input_limits.MAX_MESH_FACES:
+        raise ObjectError(f"{mesh_path.name} has {len(mesh.faces)} faces; at most {input_limits.MAX_MESH_FACES} "
+                          "are accepted (decimate it first)")
     name = mesh_path.stem
     parts, face_part = labels.get("parts"), np.asarray(labels.get("face_parts", []))
     category, support = labels.get("category"), labels.get("support", "table")
