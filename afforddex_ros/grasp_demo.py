@@ -165,7 +165,8 @@ def _grasp_arrays(msg, hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndar
 def _replay(bag: Path, env: dict[str, str], log) -> Launcher:
     spec = NodeSpec(name="cloud_replay", executable="cloud_replay", exit_ends_launch=True,
                     inline_parameters={"bag": str(bag), "topics": REPLAYED, "exit_when_done": True,
-                                       "wait_for_subscribers": [Topics.depth], "start_delay_s": 1.0})
+                                       "wait_for_subscribers": [Topics.depth], "start_delay_s": 1.0,
+                                       "rate": 2.0})  # fusion pairs frames and poses by stamp: any speed fuses alike
     return Launcher(LaunchDescription(nodes=(spec,)), output=log, env=env).start()
 
 

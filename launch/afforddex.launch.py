@@ -33,6 +33,8 @@ def generate_launch_description() -> LaunchDescription:
             "use_twin", default_value="false",
             description="Start the MuJoCo twin (sim_world) instead of the mock drivers"),
         DeclareLaunchArgument("rviz", default_value="false", description="Start rviz2 with the AffordDex view"),
+        DeclareLaunchArgument("twin_params", default_value=os.path.join(params, "twin.yaml"),
+                              description="The twin's parameter file (params/twin_demo.yaml: the demo bag's mug)"),
         DeclareLaunchArgument(
             "intention_backend", default_value="rule",
             description="rule (offline parser) or mllm (OpenAI-compatible server; see params/intention.yaml)"),
@@ -41,7 +43,7 @@ def generate_launch_description() -> LaunchDescription:
         Node(package="afforddex", executable="mock_leap_driver", name="mock_leap_driver",
              parameters=[os.path.join(params, "mock_hardware.yaml")], output="screen", condition=mock_only),
         Node(package="afforddex", executable="sim_world", name="sim_world",
-             parameters=[os.path.join(params, "twin.yaml")], output="screen", condition=IfCondition(use_twin)),
+             parameters=[LaunchConfiguration("twin_params")], output="screen", condition=IfCondition(use_twin)),
         Node(package="afforddex", executable="intention", name="intention", output="screen",
              parameters=[os.path.join(params, "intention.yaml"),
                          {"backend": LaunchConfiguration("intention_backend")}]),

@@ -4,7 +4,7 @@
 nodes:
   - name: sim_world
     executable: sim_world
-    parameters: [../params/twin.yaml, {object_kind: mug, object_size: [0.04, 0.05], object_xy: [0.0, 0.0]}]
+    parameters: ../params/twin_demo.yaml
   - name: cloud_fusion
     executable: cloud_fusion
     parameters: [{mode: triggered, pose_source: pose_topic}]

@@ -26,7 +26,7 @@ def test_launch_description_declares_use_mock_hardware_and_both_drivers():
     spec.loader.exec_module(module)
     desc = module.generate_launch_description()
     args = [e for e in desc.entities if isinstance(e, DeclareLaunchArgument)]
-    assert [a.name for a in args] == ["use_mock_hardware", "use_twin", "rviz", "intention_backend"]
+    assert [a.name for a in args] == ["use_mock_hardware", "use_twin", "rviz", "twin_params", "intention_backend"]
     nodes = [e for e in desc.entities if isinstance(e, Node)]
     assert {n.node_executable for n in nodes} == {"mock_gen3_driver", "mock_leap_driver", "sim_world", *ALWAYS, "rviz2"}
 

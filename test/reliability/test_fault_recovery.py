@@ -116,7 +116,9 @@ def test_the_mllm_server_going_away_falls_back_to_the_offline_parser(probe, laun
     lp = launch([driver("intention", backend="mllm", **{"mllm.base_url": server.base_url, "mllm.model": "scripted",
                                                          "mllm.timeout_s": 2.0})], name="intention_mllm")
     request = ParseIntention.Request(command="use the mug by its handle")
-    up = probe.call(ParseIntention, "/afforddex/parse_intention", request, timeout=120, attempts=3)
+    wait_for(lambda: "intention ready" in lp.output(), 120, "the intention node")
+    time.sleep(1.0)  # the probe's reply reader matched (a reply sent before is dropped by Fast DDS)
+    up = probe.call(ParseIntention, "/afforddex/parse_intention", request, timeout=60, attempts=3)
     assert up.success and up.instruction.source == "mllm", up.message
     server.close()  # the server goes away: connections are refused from now on
     start = time.monotonic()
