@@ -9,6 +9,8 @@ MAX_BAG_BYTES = 32 * 2**30  # a rosbag2 bag (folder or .mcap/.db3): an hour of w
 MAX_MESH_BYTES = 256 * 2**20  # a user object mesh
 MAX_MESH_FACES = 2_000_000
 MAX_CLOUD_FILE_BYTES = 2 * 2**30  # .npy / .npz / .ply / .pcd scene clouds (10 million points fit well)
+MAX_PLAN_BYTES = 200 * 2**20  # viewer plan files: 4096 points and 256 grasps take well under 1 MB
+MAX_CHECKPOINT_BYTES = 2 * 2**30  # model checkpoints (the shipped ones are 0.3-2 MB)
 
 
 class InputTooLarge(ValueError):

@@ -12,6 +12,9 @@ from pathlib import Path
 
 import torch
 
+from afforddex_core import input_limits
+from afforddex_core.input_limits import check_size
+
 FORMAT = 1
 
 
@@ -22,16 +25,11 @@ def save_atomic(obj: dict, path: Path) -> None:
     os.replace(tmp, path)
 
 
-MAX_CHECKPOINT_BYTES = 2 * 2**30
-
-
 def load(path: Path) -> dict:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
-    if path.stat().st_size > MAX_CHECKPOINT_BYTES:
-        raise ValueError(f"{path} has {path.stat().st_size / 2**20:.0f} MB; a checkpoint is at most "
-                         f"{MAX_CHECKPOINT_BYTES // 2**20} MB")
+    check_size(path, input_limits.MAX_CHECKPOINT_BYTES, "checkpoint")  # InputTooLarge is a ValueError
     try:  # tensors and plain containers only: a checkpoint from elsewhere cannot run code when loaded
         ckpt = torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as err:

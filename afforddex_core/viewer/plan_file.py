@@ -9,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-MAX_PLAN_BYTES = 200 * 2**20  # a plan of 4096 points and 256 grasps is well under 1 MB
+from afforddex_core import input_limits
+from afforddex_core.input_limits import InputTooLarge, check_size
 
 
 class PlanFileError(ValueError):
@@ -62,9 +63,10 @@ def load_plan(path: str | Path) -> PlanView:
     path = Path(path)
     if not path.is_file():
         raise PlanFileError(f"{path} is not a file")
-    if path.stat().st_size > MAX_PLAN_BYTES:
-        raise PlanFileError(f"{path} has {path.stat().st_size / 2**20:.0f} MB; a plan file is at most "
-                            f"{MAX_PLAN_BYTES // 2**20} MB")
+    try:
+        check_size(path, input_limits.MAX_PLAN_BYTES, "plan file")
+    except InputTooLarge as err:
+        raise PlanFileError(str(err)) from err
     try:
         with np.load(path, allow_pickle=False) as z:
             return PlanView(z["points"], z["affordance"], z["rotations"], z["translations"], z["joints"],
