@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import time
 
+from rclpy.duration import Duration
 from rclpy.node import Node
 
 from afforddex_core.perception.bags import BagError, read_messages
@@ -76,6 +77,11 @@ class CloudReplay(Node):
                 self.finished = True
                 self.get_logger().info(f"replay finished: {len(self.messages)} messages")
             if self.exit_when_done:
+                # reliable writers resend what a reader missed; one destroyed at once loses it (a message
+                # held back to the writer's next heartbeat never arrives): wait until every reader has all
+                for topic, pub in self.pubs.items():
+                    if pub.get_subscription_count() and not pub.wait_for_all_acked(Duration(seconds=5.0)):
+                        self.get_logger().warning(f"{topic}: not every subscriber acknowledged every message")
                 raise SystemExit(0)
 
 

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionClient
 from rclpy.executors import MultiThreadedExecutor
@@ -38,7 +39,7 @@ from afforddex_core.hand.config import load_hand_config
 from afforddex_core.hand.model import HandModel
 from afforddex_core.launch import Launcher, load_launch_file
 from afforddex_core.launch.description import LaunchDescription, NodeSpec
-from afforddex_core.perception.bags import Topics
+from afforddex_core.perception.bags import Topics, read_messages
 from afforddex_core.perception.demo_bag import DEMO_COMMAND, make_demo_bag
 from afforddex_core.perception.ros_formats import pose_to_matrix
 from afforddex_core.render.plan_png import plan_png
@@ -99,6 +100,8 @@ class DemoClient(Node):
         self.object_pose: PoseStamped | None = None
         self.create_subscription(PointCloud2, "/afforddex/scene_cloud", self._on_cloud, LATCHED)
         self.create_subscription(PoseStamped, "/afforddex/object_pose", self._on_object, 10)
+        self.fusion_received: dict[str, int] = {}  # cloud_fusion's received counts, from /diagnostics
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         self.start_capture = self.create_client(Trigger, "/cloud_fusion/start_capture")
         self.finish_capture = self.create_client(Trigger, "/cloud_fusion/finish_capture")
         self.plan = self.create_client(PlanGrasp, "/afforddex/plan_grasp")
@@ -109,6 +112,12 @@ class DemoClient(Node):
 
     def _on_object(self, msg: PoseStamped) -> None:
         self.object_pose = msg
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == "afforddex/cloud_fusion":
+                self.fusion_received = {kv.key[len("received_"):]: int(kv.value) for kv in status.values
+                                        if kv.key.startswith("received_")}
 
     def call(self, client, request, timeout: float):
         if not client.wait_for_service(timeout_sec=timeout):
@@ -165,7 +174,7 @@ def _grasp_arrays(msg, hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndar
 def _replay(bag: Path, env: dict[str, str], log) -> Launcher:
     spec = NodeSpec(name="cloud_replay", executable="cloud_replay", exit_ends_launch=True,
                     inline_parameters={"bag": str(bag), "topics": REPLAYED, "exit_when_done": True,
-                                       "wait_for_subscribers": [Topics.depth], "start_delay_s": 1.0,
+                                       "wait_for_subscribers": REPLAYED, "start_delay_s": 1.0,
                                        "rate": 2.0})  # fusion pairs frames and poses by stamp: any speed fuses alike
     return Launcher(LaunchDescription(nodes=(spec,)), output=log, env=env).start()
 
@@ -199,6 +208,12 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
         raise StepFailed(f"the replay did not end within {cfg.step_s:.0f} s")
     if code != 0:
         raise StepFailed(f"the replay ended with status {code}: {replay.reason}")
+    frames = sum(1 for topic, *_ in read_messages(cfg.out / "demo_bag", [Topics.depth]))
+    try:  # every frame and CameraInfo delivered before the capture ends (cloud_fusion reports about 1 Hz)
+        _wait(lambda: client.fusion_received.get("depth", 0) >= frames
+              and client.fusion_received.get("camera_info", 0) >= frames, 10.0, "cloud_fusion to receive every frame")
+    except StepFailed:
+        say(f"cloud_fusion received {client.fusion_received} of {frames} frames; fusing what arrived")
     client.cloud = None
     reply = client.call(client.finish_capture, Trigger.Request(), cfg.step_s)
     if not reply.success:

@@ -45,6 +45,13 @@ class _Child:
     exit_codes: list[int] = field(default_factory=list)
 
 
+class _NoAliases(yaml.SafeDumper):
+    """rcl's parameter-file parser refuses YAML aliases, which safe_dump writes for a list used twice."""
+
+    def ignore_aliases(self, data) -> bool:
+        return True
+
+
 class Launcher:
     """Runs a LaunchDescription. Use `start()`, then `wait()` or `stop()`; or `with Launcher(...)`."""
 
@@ -129,7 +136,7 @@ class Launcher:
             cmd += ["--params-file", str(path)]
         if spec.inline_parameters:
             path = Path(self._tmp.name) / f"{spec.name}_inline.yaml"
-            path.write_text(yaml.safe_dump({"/**": {"ros__parameters": spec.inline_parameters}}))
+            path.write_text(yaml.dump({"/**": {"ros__parameters": spec.inline_parameters}}, Dumper=_NoAliases))
             cmd += ["--params-file", str(path)]
         for src, dst in spec.remappings:
             cmd += ["-r", f"{src}:={dst}"]
