@@ -25,9 +25,9 @@ def path_size(path: Path) -> int:
     return path.stat().st_size
 
 
-def check_size(path: Path, limit: int, what: str) -> int:
-    """The size of `path`; raises InputTooLarge when it exceeds `limit`."""
+def check_size(path: Path, limit: int, what: str, error: type[ValueError] = InputTooLarge) -> int:
+    """The size of `path`; raises `error` (the caller's own error type, or InputTooLarge) beyond `limit`."""
     size = path_size(path)
     if size > limit:
-        raise InputTooLarge(f"{path} is {size / 2**20:.1f} MB; a {what} may be at most {limit / 2**20:.0f} MB")
+        raise error(f"{path} is {size / 2**20:.1f} MB; a {what} may be at most {limit / 2**20:.0f} MB")
     return size

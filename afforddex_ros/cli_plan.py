@@ -62,14 +62,10 @@ def plan(
     plan_png(png, result.points, result.affordance, hands, planner.hand, ins.sentence)
     typer.echo(f"wrote {png}")
     if save is not None:
-        import numpy as np
+        from afforddex_core.viewer.plan_file import plan_from_hands, save_plan
 
-        from afforddex_core.viewer.plan_file import PlanView, save_plan
-
-        save_plan(save, PlanView(result.points, result.affordance, np.stack([g.grasp.rotation for g in result.grasps]),
-                                 np.stack([g.grasp.translation for g in result.grasps]),
-                                 np.stack([g.grasp.joints for g in result.grasps]),
-                                 np.array([g.score for g in result.grasps]), ins.sentence))
+        save_plan(save, plan_from_hands(result.points, result.affordance, hands,
+                                        [g.score for g in result.grasps], ins.sentence))
         typer.echo(f"wrote {save} (afforddex view {save})")
     if json_out is not None:
         json_out.write_text(json.dumps([{

@@ -44,7 +44,7 @@ from afforddex_core.perception.demo_bag import DEMO_COMMAND, make_demo_bag
 from afforddex_core.perception.ros_formats import pose_to_matrix
 from afforddex_core.render.plan_png import plan_png
 from afforddex_core.resources import share_path
-from afforddex_core.viewer.plan_file import PlanView, save_plan
+from afforddex_core.viewer.plan_file import plan_from_hands, save_plan
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_msgs.srv import PlanGrasp
 from afforddex_ros.planner_msgs import affordance_from_cloud
@@ -245,10 +245,9 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
     hand = HandModel(load_hand_config("leap_right"))
     points, affordance = affordance_from_cloud(plan.affordance)
     plan_png(cfg.out / "affordance.png", points, affordance, [], hand, f"affordance: {ins.sentence}")
-    arrays = [_grasp_arrays(g, hand) for g in plan.grasps]
-    save_plan(cfg.out / "plan.npz", PlanView(points, affordance, np.stack([a[0] for a in arrays]),
-                                             np.stack([a[1] for a in arrays]), np.stack([a[2] for a in arrays]),
-                                             np.array([g.score for g in plan.grasps]), ins.sentence))
+    hands = [_grasp_arrays(g, hand) for g in plan.grasps]
+    save_plan(cfg.out / "plan.npz", plan_from_hands(points, affordance, hands, [g.score for g in plan.grasps],
+                                                    ins.sentence))
 
     executed = 0
     for i, g in enumerate(plan.grasps):
@@ -263,7 +262,7 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
             + f"{result.message}" + ("; LIFTED" if result.lifted else ""))
         if result.lifted:
             report.lifted = True
-            plan_png(cfg.out / "chosen_grasp.png", points, affordance, [_grasp_arrays(g, hand)], hand,
+            plan_png(cfg.out / "chosen_grasp.png", points, affordance, [hands[i]], hand,
                      f"grasp {i + 1} of {len(plan.grasps)} (score {g.score:.3f}): lifted")
             break
         if client.object_pose is not None and abs(client.object_pose.pose.position.z - z0) > 0.02:

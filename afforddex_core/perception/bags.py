@@ -14,7 +14,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from afforddex_core import input_limits
-from afforddex_core.input_limits import InputTooLarge, check_size
+from afforddex_core.input_limits import check_size
 from afforddex_core.perception.camera import CameraFrame, Intrinsics
 from afforddex_core.perception.ros_formats import (
     FrameError,
@@ -118,10 +118,7 @@ def open_bag(path: str | Path) -> Reader:
     path = Path(path)
     if not path.exists():
         raise BagError(f"{path} does not exist")
-    try:
-        check_size(path, input_limits.MAX_BAG_BYTES, "bag")
-    except InputTooLarge as exc:
-        raise BagError(str(exc)) from exc
+    check_size(path, input_limits.MAX_BAG_BYTES, "bag", BagError)
     try:
         reader = Reader(path)
         reader.open()

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from afforddex_core import input_limits
-from afforddex_core.input_limits import InputTooLarge, check_size
+from afforddex_core.input_limits import check_size
 
 
 class PlanFileError(ValueError):
@@ -43,6 +43,13 @@ class PlanView:
                 raise PlanFileError(f"{name} contain NaN or inf")
 
 
+def plan_from_hands(points: np.ndarray, affordance: np.ndarray, hands: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+                    scores: list[float], sentence: str = "") -> PlanView:
+    """A PlanView of ranked grasps given as (rotation, translation, joints), best first."""
+    return PlanView(points, affordance, np.stack([h[0] for h in hands]), np.stack([h[1] for h in hands]),
+                    np.stack([h[2] for h in hands]), np.asarray(scores, dtype=float), sentence)
+
+
 def live_view(points: np.ndarray, affordance: np.ndarray, hand_points: list[np.ndarray], sentence: str = "") -> PlanView:
     """A view of what the topics carry: the affordance cloud and each grasp's marker points."""
     g = len(hand_points)
@@ -63,10 +70,7 @@ def load_plan(path: str | Path) -> PlanView:
     path = Path(path)
     if not path.is_file():
         raise PlanFileError(f"{path} is not a file")
-    try:
-        check_size(path, input_limits.MAX_PLAN_BYTES, "plan file")
-    except InputTooLarge as err:
-        raise PlanFileError(str(err)) from err
+    check_size(path, input_limits.MAX_PLAN_BYTES, "plan file", PlanFileError)
     try:
         with np.load(path, allow_pickle=False) as z:
             return PlanView(z["points"], z["affordance"], z["rotations"], z["translations"], z["joints"],

@@ -55,9 +55,6 @@ class PlanScene:
         value = self.selector.value
         return int(value.split(":")[0]) - 1 if value and value != "-" else -1
 
-    def _add(self, name: str, handle: object) -> None:
-        self.handles[name] = handle
-
     def _draw_grasps(self) -> None:
         with self.lock:
             plan = self.plan
@@ -69,18 +66,18 @@ class PlanScene:
             pick = self.selected()
             for i in range(len(plan.scores)):
                 if plan.hand_points:  # live: the markers' points, the selected one in the hand's colour
-                    self._add(f"/grasps/{i}", self.server.scene.add_point_cloud(
+                    self.handles[f"/grasps/{i}"] = self.server.scene.add_point_cloud(
                         f"/grasps/{i}", plan.hand_points[i], HAND_COLOUR if i == pick else (150, 150, 170),
-                        point_size=0.003, visible=i == pick or bool(self.others.value)))
+                        point_size=0.003, visible=i == pick or bool(self.others.value))
                     continue
                 pose = self.hand.forward(torch.tensor(plan.rotations[i:i + 1], dtype=self.hand.dtype),
                                          torch.tensor(plan.translations[i:i + 1], dtype=self.hand.dtype),
                                          torch.tensor(plan.joints[i:i + 1], dtype=self.hand.dtype))
                 if i == pick:
                     mesh = self.hand.mesh(pose)
-                    self._add("/grasps/selected", self.server.scene.add_mesh_simple(
-                        "/grasps/selected", mesh.vertices, mesh.faces, color=HAND_COLOUR, opacity=0.9))
+                    self.handles["/grasps/selected"] = self.server.scene.add_mesh_simple(
+                        "/grasps/selected", mesh.vertices, mesh.faces, color=HAND_COLOUR, opacity=0.9)
                 points = self.hand.surface_points(pose)[0][0].detach().numpy()
-                self._add(f"/grasps/{i}", self.server.scene.add_point_cloud(
+                self.handles[f"/grasps/{i}"] = self.server.scene.add_point_cloud(
                     f"/grasps/{i}", points, (150, 150, 170), point_size=0.002,
-                    visible=bool(self.others.value) and i != pick))
+                    visible=bool(self.others.value) and i != pick)
