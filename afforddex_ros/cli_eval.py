@@ -6,7 +6,34 @@ from pathlib import Path
 
 import typer
 
-eval_app = typer.Typer(no_args_is_help=True, help="Evaluate AffordDex components and print the figures.")
+from afforddex_ros.cli_benchmark import eval_train, run_tables
+
+eval_app = typer.Typer(help="Evaluate AffordDex components and print the figures; with --split, the benchmark.")
+eval_app.command("train")(eval_train)
+
+
+@eval_app.callback(invoke_without_command=True)
+def eval_benchmark(
+    ctx: typer.Context,
+    split: str = typer.Option(None, help="the benchmark on A | B | close | one-shot (zero-shot against one-shot)"),
+    methods: str = typer.Option("all", help="'all' or comma-separated: ours, language, contact, part, "
+                                "gt_affordance, ddpm, ddim, no_opt, pen_loss"),
+    data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory"),
+    release: Path = typer.Option(Path("dataset/release"), help="the release the scenes came from"),
+    stride: int = typer.Option(2, min=1, help="every n-th test object"),
+    grasps: int = typer.Option(4, min=1, help="grasps a scene and method"),
+    iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
+    seed: int = typer.Option(0),
+    out: Path = typer.Option(Path("benchmark/results"), help="folder for SPLIT.md, SPLIT.json, SPLIT_bars.png"),
+    models_root: Path = typer.Option(Path("benchmark"), help="benchmark models (ROOT/SPLIT/KEY/model.pt)"),
+) -> None:
+    """`afforddex eval --split A --methods all`: the paper's tables for our methods and baselines."""
+    if ctx.invoked_subcommand is not None:
+        return
+    if split is None:
+        typer.echo(ctx.get_help())
+        raise typer.Exit(0)
+    run_tables(split, methods, data, release, stride, grasps, iterations, seed, out, models_root)
 
 
 @eval_app.command("intention")

@@ -7,7 +7,10 @@ from pathlib import Path
 
 import typer
 
+from afforddex_ros.cli_benchmark import bench_stages
+
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks that print figures.")
+bench_app.command("stages")(bench_stages)
 
 
 def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int, gfm_steps: int, seed: int):

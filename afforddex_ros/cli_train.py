@@ -26,7 +26,8 @@ def _without_nproc(argv: list[str]) -> list[str]:
 
 def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int, points: int, lr: float,
          lr_min: float, weight_decay: float, seed: int, workers: int, limit: int, device: str, resume: bool,
-         nproc: int, threads: int, use_affordance: bool = True) -> None:
+         nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
+         objective: str = "flow", penetration_loss: float = 0.0) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -44,7 +45,8 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
         cfg = TrainConfig(model=model, data=str(data), out=str(out), split=split, epochs=epochs or d["epochs"],
                           batch=batch or d["batch"], points=points or d["points"], lr=lr, lr_min=lr_min,
                           weight_decay=weight_decay, seed=seed, workers=workers, limit=limit, device=device,
-                          use_affordance=use_affordance)
+                          use_affordance=use_affordance, target=target, objective=objective,
+                          penetration_loss=penetration_loss)
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -78,6 +80,12 @@ def train(
     nproc: int = typer.Option(1, help="processes (GPUs) under torchrun / DistributedDataParallel"),
     threads: int = typer.Option(0, help="torch CPU threads (0: torch's default)"),
     language_only: bool = typer.Option(False, help="GFM only: the ablation without affordance (feature held at 0)"),
+    target: str = typer.Option("affordance", help="AFM: the map it learns; GFM: the map it is conditioned on: "
+                               "affordance (ours) | contact (one grasp's contact map) | part (the part's mask)"),
+    objective: str = typer.Option("flow", help="GFM only: flow (flow matching, ours) | ddpm (the diffusion "
+                                  "baseline on the same network; samples with DDPM or DDIM)"),
+    penetration_loss: float = typer.Option(0.0, min=0.0, help="GFM only: weight of a training penetration loss "
+                                           "(the ablation; 0 = none, the paper's choice)"),
 ) -> None:
     """Train AFM, GFM or the evaluator on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
@@ -85,8 +93,9 @@ def train(
     if model not in MODELS:
         typer.echo(f"error: MODEL must be one of {', '.join(MODELS)}, got {model!r}", err=True)
         raise typer.Exit(2)
-    if language_only and model != "gfm":
-        typer.echo("error: --language-only is a GFM option", err=True)
+    if model != "gfm" and (language_only or objective != "flow" or penetration_loss):
+        typer.echo("error: --language-only, --objective and --penetration-loss are GFM options", err=True)
         raise typer.Exit(2)
     _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
-         workers, limit, device, resume, nproc, threads, use_affordance=not language_only)
+         workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
+         objective=objective, penetration_loss=penetration_loss)

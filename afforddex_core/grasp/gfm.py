@@ -5,7 +5,9 @@ into tokens; with a language token and a direction token they are the keys and v
 decoder whose queries are the encoded noisy grasp (one token) plus a few learned query tokens, all
 shifted by the time embedding. The first query's output is the velocity of the grasp vector
 (grasp/encoding.py). `use_affordance=False` gives the language-only ablation: the same network with
-the affordance feature held at zero.
+the affordance feature held at zero. `objective="ddpm"` is the diffusion baseline on the same network:
+its output is then the clean grasp estimate (nn/diffusion.py) instead of the velocity, sampled with DDPM
+(all levels) or DDIM (any number of steps).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 import torch
 from torch import nn
 
+from afforddex_core.nn import diffusion
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
 from afforddex_core.nn.flow import euler_sample
@@ -29,6 +32,9 @@ def _gfm_pointnet() -> PointNet2Config:
                            out_features=128)
 
 
+SAMPLERS = {"flow": ("euler",), "ddpm": ("ddpm", "ddim")}  # per objective; the first is the default
+
+
 @dataclass(frozen=True)
 class GFMConfig:
     grasp_dim: int = 25
@@ -39,6 +45,8 @@ class GFMConfig:
     text_dim: int = 384
     steps: int = 20
     use_affordance: bool = True
+    objective: str = "flow"  # flow | ddpm
+    levels: int = diffusion.LEVELS  # ddpm only
     pointnet: PointNet2Config = field(default_factory=_gfm_pointnet)
 
     def to_dict(self) -> dict:
@@ -58,6 +66,8 @@ class DecoderLayer(nn.Module):
 class GraspFlow(nn.Module):
     def __init__(self, cfg: GFMConfig = GFMConfig()) -> None:
         super().__init__()
+        if cfg.objective not in SAMPLERS:
+            raise ValueError(f"GFM objective must be one of {tuple(SAMPLERS)}, got {cfg.objective!r}")
         self.cfg = cfg
         self.tokens = PointNet2Tokens(cfg.pointnet)
         self.position = nn.Sequential(nn.Linear(3, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, cfg.dim))
@@ -93,12 +103,25 @@ class GraspFlow(nn.Module):
 
     @torch.no_grad()
     def sample(self, points: torch.Tensor, affordance: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
-               count: int, steps: int | None = None, generator: torch.Generator | None = None
-               ) -> tuple[torch.Tensor, torch.Tensor]:
-        """`count` grasp vectors per cloud: (B * count, grasp_dim) and the origins (B * count, 3)."""
+               count: int, steps: int | None = None, generator: torch.Generator | None = None,
+               sampler: str | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """`count` grasp vectors per cloud: (B * count, grasp_dim) and the origins (B * count, 3).
+        sampler: euler (flow matching), ddpm (all levels; `steps` unused) or ddim (`steps` levels)."""
+        sampler = sampler or SAMPLERS[self.cfg.objective][0]
+        if sampler not in SAMPLERS[self.cfg.objective]:
+            raise ValueError(f"a {self.cfg.objective} GFM samples with {SAMPLERS[self.cfg.objective]}, not {sampler!r}")
         origin, context = self.context(points, affordance, text, direction)
         b = points.shape[0]
         x0 = torch.randn(b * count, self.cfg.grasp_dim, generator=generator, device=points.device)
         context = context.repeat_interleave(count, dim=0)
-        x1 = euler_sample(lambda x, t: self.velocity(context, x, t), x0, steps or self.cfg.steps)
+
+        def net(x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:  # the velocity, or the clean estimate
+            return self.velocity(context, x, t)
+
+        if sampler == "euler":
+            x1 = euler_sample(net, x0, steps or self.cfg.steps)
+        elif sampler == "ddpm":
+            x1 = diffusion.ddpm_sample(net, x0, self.cfg.levels, generator)
+        else:
+            x1 = diffusion.ddim_sample(net, x0, steps or self.cfg.steps, self.cfg.levels)
         return x1, origin.repeat_interleave(count, dim=0)

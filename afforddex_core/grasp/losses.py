@@ -4,6 +4,7 @@ pose     mean squared error of the grasp vector (grasp/encoding.py)
 chamfer  symmetric chamfer of hand surface samples, squared distances in units of 10 cm
 tip      mean squared fingertip distance, in units of 10 cm
 Weights 10 / 1 / 2 as in the paper; no penetration loss (the optimisation handles penetration).
+pen      (the ablation only) sum of the depths of cloud points inside the hand, in units of 10 cm
 """
 
 from __future__ import annotations
@@ -42,3 +43,12 @@ def gfm_losses(hand: HandModel, coder: GraspCoder, estimate: torch.Tensor, targe
     terms = {"pose": pose, "chamfer": cham, "tip": tip}
     terms["total"] = w.pose * pose + w.chamfer * cham + w.tip * tip
     return terms
+
+
+def penetration_loss(hand: HandModel, coder: GraspCoder, estimate: torch.Tensor, origin: torch.Tensor,
+                     points: torch.Tensor) -> torch.Tensor:
+    """Mean over the batch of the summed depth (units of 10 cm) of cloud points (B, N, 3) inside the hand
+    that the grasp vectors (B, dim) place (exact primitive distances within 2 cm of a shape)."""
+    pose = hand.forward(*coder.decode(estimate, origin))
+    depth = torch.relu(-hand.signed_distance(pose, points))
+    return (depth / TRANSLATION_SCALE).sum(-1).mean()

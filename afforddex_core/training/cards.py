@@ -16,6 +16,12 @@ def write_card(run: Path, command: str) -> Path:
             "evaluator": "Contrastive grasp-guidance evaluator"}[ck["kind"]]
     if ck["kind"] == "gfm" and not cfg.get("use_affordance", True):
         kind += " (language only: no affordance)"
+    if cfg.get("target", "affordance") != "affordance":
+        kind += f" ({cfg['target']} map instead of the affordance)"
+    if cfg.get("objective", "flow") != "flow":
+        kind += f" ({cfg['objective'].upper()} instead of flow matching)"
+    if cfg.get("penetration_loss"):
+        kind += f" (trained with a penetration loss, weight {cfg['penetration_loss']:g})"
     lines = [f"# {kind}: {run.name}", "",
              f"- data: `{cfg['data']}` (scene index sha1 `{ck['data_hash'][:12]}`), split `{cfg['split']}` "
              "(trained on its training objects; validation = its seen-category test objects)",

@@ -9,6 +9,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 MODELS = ("afm", "gfm", "evaluator")
+TARGETS = ("affordance", "contact", "part")  # the per-point map AFM learns and GFM is conditioned on
+OBJECTIVES = ("flow", "ddpm")  # GFM: flow matching (ours) or the DDPM baseline on the same network
 
 
 @dataclass(frozen=True)
@@ -24,6 +26,11 @@ class TrainConfig:
     weight_decay: float = 5e-6
     points: int = 1024  # AFM: scene points per sample; GFM: object points
     use_affordance: bool = True  # GFM only: False = the language-only ablation
+    # the intermediate representation (the paper's ablation): the group's affordance (ours), one grasp's
+    # contact map, or the named part's mask
+    target: str = "affordance"
+    objective: str = "flow"  # GFM only
+    penetration_loss: float = 0.0  # GFM only: weight of a training penetration loss (the ablation; 0 = none)
     hand: str = "leap_right"
     seed: int = 0
     workers: int = 0
@@ -37,6 +44,16 @@ class TrainConfig:
         for name in ("epochs", "batch", "points"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.target not in TARGETS:
+            raise ValueError(f"target must be one of {TARGETS}, got {self.target!r}")
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        if self.model != "gfm" and (self.objective != "flow" or self.penetration_loss or not self.use_affordance):
+            raise ValueError("objective, penetration_loss and use_affordance are GFM options")
+        if self.model == "evaluator" and self.target != "affordance":
+            raise ValueError("target is an AFM and GFM option")
+        if not self.penetration_loss >= 0:
+            raise ValueError(f"penetration_loss must be >= 0, got {self.penetration_loss}")
         if not (self.lr > 0 and 0 <= self.lr_min <= self.lr):
             raise ValueError("need lr > 0 and 0 <= lr_min <= lr")
         if not Path(self.data, "index.json").is_file():

@@ -46,9 +46,21 @@ def split_objects(root: Path, split: str) -> tuple[set[str], set[str], set[str]]
     return set(sp.train), val, {o for o in sp.test if categories.get(o) in unseen}
 
 
+def target_map(z: dict, target: str, group: int, grasp: int | None) -> np.ndarray:
+    """(N,) float32 map of a scene: the group's affordance, grasp `grasp`'s contact map, or the part mask."""
+    if target == "affordance" or (target == "contact" and grasp is None):
+        return z["affordance"][group].astype(np.float32)
+    if target == "contact":
+        return z["contact"][grasp].astype(np.float32)
+    if target == "part":
+        return z["part_mask"][group].astype(np.float32)
+    raise ValueError(f"unknown target map {target!r}")
+
+
 class _Scenes(Dataset):
-    def __init__(self, root: Path, objects: set[str], points: int, seed: int = 0, fixed: bool = False) -> None:
-        self.root, self.points, self.seed, self.fixed = Path(root), points, seed, fixed
+    def __init__(self, root: Path, objects: set[str], points: int, seed: int = 0, fixed: bool = False,
+                 target: str = "affordance") -> None:
+        self.root, self.points, self.seed, self.fixed, self.target = Path(root), points, seed, fixed, target
         index = json.loads((self.root / "index.json").read_text())
         self.scenes = [s for s in index if s["object"] in objects]
         self.items = [item for s in self.scenes for item in self._items(s)]
@@ -82,10 +94,13 @@ class AffordanceItems(_Scenes):
         name, g, k = self.items[i]
         z = self._scene(name)
         n = len(z["points"])
-        pick = self._rng(i).choice(n, size=self.points, replace=n < self.points)
+        rng = self._rng(i)
+        pick = rng.choice(n, size=self.points, replace=n < self.points)
         group = z["meta"]["groups"][g]
+        members = np.flatnonzero(z["grasp_group"] == g)
+        grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
         return {"points": torch.from_numpy(z["points"][pick]),
-                "affordance": torch.from_numpy(z["affordance"][g][pick].astype(np.float32)),
+                "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
                 "text": group["sentences"][k], "direction": direction_one_hot(group["direction"])}
 
 
@@ -104,7 +119,7 @@ class GraspItems(_Scenes):
         sentences = group["sentences"]
         pose = torch.from_numpy(z["hand_pose"][k])
         return {"points": torch.from_numpy(z["points"][pick]),
-                "affordance": torch.from_numpy(z["affordance"][g][pick].astype(np.float32)),
+                "affordance": torch.from_numpy(target_map(z, self.target, g, k)[pick]),
                 "text": sentences[int(self._rng(i).integers(len(sentences)))],
                 "direction": direction_one_hot(group["direction"]),
                 "rotation": pose[:3, :3], "translation": pose[:3, 3], "joints": torch.from_numpy(z["joints"][k])}

@@ -14,9 +14,10 @@ from afforddex_core.affordance.metrics import point_iou
 from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator, hand_object_cloud
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
-from afforddex_core.grasp.losses import gfm_losses
+from afforddex_core.grasp.losses import gfm_losses, penetration_loss
 from afforddex_core.hand.config import load_hand_config
 from afforddex_core.hand.model import HandModel
+from afforddex_core.nn import diffusion
 from afforddex_core.nn.flow import interpolate, one_step_estimate, sample_times
 from afforddex_core.training.config import TrainConfig
 from afforddex_core.training.data import AffordanceItems, EvaluatorItems, GraspItems, _Scenes
@@ -75,7 +76,8 @@ class AFMTask(Task):
 class GFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
-        self.model = GraspFlow(GFMConfig(text_dim=sentences.features.shape[1], use_affordance=cfg.use_affordance))
+        self.model = GraspFlow(GFMConfig(text_dim=sentences.features.shape[1], use_affordance=cfg.use_affordance,
+                                         objective=cfg.objective))
         hand_cfg = load_hand_config(cfg.hand)
         self.hand = HandModel(dataclasses.replace(hand_cfg, surface_points=LOSS_HAND_POINTS))
         self.coder = GraspCoder(self.hand.lower, self.hand.upper)
@@ -91,10 +93,19 @@ class GFMTask(Task):
         x1 = self.coder.encode(batch["rotation"].to(dev), batch["translation"].to(dev), batch["joints"].to(dev),
                                origin)
         x0 = torch.randn(x1.shape, generator=generator, device=dev)
-        t = sample_times(x1.shape[0], dev, generator)
-        x_t = interpolate(x0, x1, t)
-        estimate = one_step_estimate(x_t, t, model.velocity(context, x_t, t))
-        return gfm_losses(self.hand, self.coder, estimate, x1, origin)
+        if self.cfg.objective == "ddpm":  # the network estimates the clean grasp from a noise level
+            k = diffusion.sample_levels(x1.shape[0], model.cfg.levels, dev, generator)
+            estimate = model.velocity(context, diffusion.add_noise(x1, k, x0, model.cfg.levels),
+                                      diffusion.level_time(k, model.cfg.levels))
+        else:
+            t = sample_times(x1.shape[0], dev, generator)
+            x_t = interpolate(x0, x1, t)
+            estimate = one_step_estimate(x_t, t, model.velocity(context, x_t, t))
+        terms = gfm_losses(self.hand, self.coder, estimate, x1, origin)
+        if self.cfg.penetration_loss:  # the ablation: penetration learnt instead of optimised away
+            terms["pen"] = penetration_loss(self.hand, self.coder, estimate, origin, batch["points"].to(dev))
+            terms["total"] = terms["total"] + self.cfg.penetration_loss * terms["pen"]
+        return terms
 
     def loss(self, batch, model, generator):
         return self._terms(batch, model, generator)
@@ -144,8 +155,8 @@ class EvaluatorTask(Task):
 def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Scenes, _Scenes]:
     """(training items, validation items, fixed subsets)."""
     kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems}[cfg.model]
-    return (kind(Path(cfg.data), train, cfg.points, cfg.seed),
-            kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True))
+    return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target),
+            kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True, target=cfg.target))
 
 
 def make_task(cfg: TrainConfig, sentences: SentenceTable) -> Task:

@@ -1,0 +1,146 @@
+"""The benchmark (`afforddex eval --split`, afforddex_core/benchmark/): its sanity checks on scenes rebuilt
+from the committed release (one object of each of Open Set A's unseen categories), reproducibility, the
+written tables, charts and JSON, and the DDPM baseline's cost against flow matching."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+
+from afforddex_core.benchmark.methods import METHODS, MODELS, model_path, parse_methods, parse_split
+from afforddex_core.benchmark.run import BenchConfig, run_benchmark
+from afforddex_core.data.builder.rebuild import rebuild
+from afforddex_core.data.splits import unseen_categories
+from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
+from afforddex_core.nn import diffusion
+
+RELEASE = Path(__file__).resolve().parents[1] / "dataset" / "release"
+CHANCE = 1 / 32
+
+
+@pytest.fixture(scope="module")
+def scenes(tmp_path_factory) -> tuple[Path, Path]:
+    """(scene dir, release dir): the first object with grasps of each unseen category, one scene each."""
+    release = tmp_path_factory.mktemp("release")
+    shutil.copy(RELEASE / "manifest.json", release / "manifest.json")
+    (release / "objects").mkdir()
+    for category in unseen_categories("open_set_a"):
+        for path in sorted((RELEASE / "objects").glob(f"{category}_*.json")):
+            if json.loads(path.read_text())["grasps"]:
+                shutil.copy(path, release / "objects" / path.name)
+                break
+    out = tmp_path_factory.mktemp("scenes")
+    summary = rebuild(release, out, scenes_per_object=1, workers=2, report=lambda _: None)
+    assert summary.scenes_made >= 9
+    return out, release
+
+
+def _cfg(scenes, **kw) -> BenchConfig:
+    data, release = scenes
+    return BenchConfig(data=str(data), release=str(release), **{"stride": 1, "grasps": 4, "iterations": 40, **kw})
+
+
+def test_ground_truth_beats_random_poses_on_every_intention_metric(scenes):
+    torch.set_num_threads(2)
+    result = run_benchmark(_cfg(scenes), [METHODS["ours"]])
+    gt, rnd = result["methods"]["ground_truth"], result["methods"]["random"]
+    assert result["scenes"] >= 9 and gt["grasps"] >= 30
+    assert gt["fid"] < rnd["fid"], (gt, rnd)
+    assert gt["cd_cm"] < 0.01 < rnd["cd_cm"]  # the ground truth is its own nearest (float rounding)
+    for k in ("top1", "top2", "top3"):
+        assert gt[k] > rnd[k], (k, gt, rnd)
+    assert gt["top1"] > 3 * CHANCE, gt  # well above chance (1/32)
+    assert gt["sim_paper_pct"] > rnd["sim_paper_pct"] and gt["q1"] > rnd["q1"]
+    ours = result["methods"]["ours"]
+    assert ours["cd_cm"] < rnd["cd_cm"] and 0.0 <= ours["map_iou"] <= 1.0
+
+
+def _figures(result: dict) -> dict:
+    """Every figure but the wall-clock times."""
+    return {m: {k: v for k, v in row.items() if k != "seconds_per_case"} for m, row in result["methods"].items()}
+
+
+def test_same_seed_same_numbers_whatever_else_runs(scenes):
+    torch.set_num_threads(2)
+    cfg = _cfg(scenes, stride=4)
+    both = run_benchmark(cfg, [METHODS["ours"], METHODS["gt_affordance"]])
+    again = run_benchmark(cfg, [METHODS["gt_affordance"], METHODS["ours"]])
+    alone = run_benchmark(cfg, [METHODS["gt_affordance"]])
+    assert _figures(both) == _figures(again)
+    assert _figures(both)["gt_affordance"] == _figures(alone)["gt_affordance"]
+    other_seed = run_benchmark(_cfg(scenes, stride=4, seed=1), [METHODS["gt_affordance"]])
+    assert _figures(other_seed)["gt_affordance"] != _figures(alone)["gt_affordance"]
+
+
+def test_cli_writes_the_tables_json_and_charts_and_names_untrained_methods(scenes, tmp_path):
+    data, release = scenes
+    out = tmp_path / "results"
+    cmd = [sys.executable, "-m", "afforddex_ros.cli", "eval", "--split", "A", "--methods", "ours,no_opt,contact",
+           "--data", str(data), "--release", str(release), "--stride", "5", "--grasps", "2", "--iterations", "20",
+           "--out", str(out), "--models-root", str(tmp_path / "none")]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
+    md = (out / "open_set_a.md").read_text()
+    assert "| AffordDex: AFM + GFM + optimisation |" in md and "| without optimisation |" in md
+    assert "**optimisation**" in md and "contact map instead of affordance" in md and "Not trained yet" in md
+    result = json.loads((out / "open_set_a.json").read_text())
+    assert set(result["methods"]) == {"ground_truth", "random", "ours", "no_opt"}
+    assert result["missing"] == {"contact": ["afm_contact", "gfm_contact"]}
+    assert (out / "open_set_a_bars.png").read_bytes()[:4] == b"\x89PNG"
+    bad = subprocess.run(cmd[:4] + ["--split", "C"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "unknown split 'C'" in bad.stderr
+
+
+def test_method_and_split_names():
+    assert [m.key for m in parse_methods("all")] == list(METHODS)
+    assert [m.key for m in parse_methods("ddim, ours,ddim")] == ["ddim", "ours"]
+    with pytest.raises(ValueError, match="unknown methods"):
+        parse_methods("ours,best")
+    assert parse_split("one-shot") == "one_shot_a" and parse_split("open_set_b") == "open_set_b"
+    assert all(k in MODELS for m in METHODS.values() for k in m.models())
+    assert model_path("afm", "open_set_a", Path("/nonexistent")).name == "afm.pt"  # the shipped one
+    assert model_path("gfm_ddpm", "open_set_b", Path("/nonexistent")) is None
+
+
+def test_ddpm_sampling_is_slower_than_flow_matching_as_measured():
+    """The same network: flow matching's 20 Euler steps against DDPM's 100 ancestral levels, and DDIM at
+    20 steps costs about what flow matching does (one network call a step)."""
+    torch.set_num_threads(2)
+    flow = GraspFlow(GFMConfig()).eval()
+    ddpm = GraspFlow(GFMConfig(objective="ddpm")).eval()
+    assert sum(p.numel() for p in flow.parameters()) == sum(p.numel() for p in ddpm.parameters())
+    points, aff = torch.rand(1, 512, 3) * 0.1, torch.rand(1, 512)
+    text, direction = torch.randn(1, 384), torch.zeros(1, 6)
+
+    def seconds(net, sampler, steps):
+        net.sample(points, aff, text, direction, 8, steps, sampler=sampler)
+        start = time.perf_counter()
+        x, _ = net.sample(points, aff, text, direction, 8, steps, sampler=sampler)
+        assert torch.isfinite(x).all()
+        return time.perf_counter() - start
+
+    fm, dp = seconds(flow, "euler", 20), seconds(ddpm, "ddpm", None)
+    print(f"flow matching 20 steps {fm:.3f} s, DDPM {diffusion.LEVELS} steps {dp:.3f} s")
+    assert dp > 2 * fm
+    with pytest.raises(ValueError, match="samples with"):
+        flow.sample(points, aff, text, direction, 2, sampler="ddpm")
+
+
+def test_diffusion_schedule_and_samplers_recover_a_known_clean_sample():
+    abar = diffusion.alpha_bar()
+    assert abar[0] == 1 and abar[-1] < 1e-3 and bool((abar[1:] < abar[:-1]).all())
+    target = torch.tensor([[0.3, -0.7, 0.1]])
+    oracle = lambda x, t: target.expand_as(x)  # noqa: E731 - a perfect denoiser
+    noise = torch.randn(4, 3, generator=torch.Generator().manual_seed(0))
+    assert torch.allclose(diffusion.ddim_sample(oracle, noise, 10), target.expand(4, -1), atol=1e-5)
+    assert torch.allclose(diffusion.ddpm_sample(oracle, noise), target.expand(4, -1), atol=1e-5)
+    k = torch.tensor([1, 100])
+    noisy = diffusion.add_noise(target.expand(2, -1), k, noise[:2])
+    assert torch.allclose(noisy[0], target[0], atol=0.15) and not torch.allclose(noisy[1], target[0], atol=0.15)
