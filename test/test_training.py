@@ -122,3 +122,42 @@ def test_the_evaluator_learns_to_tell_grasp_groups_apart_on_the_tiny_dataset(tin
     assert meta["kind"] == "evaluator" and not model.training
     text = model.text_features(torch.randn(3, model.cfg.text_dim))
     assert torch.allclose(text.norm(dim=-1), torch.ones(3))
+
+
+def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
+    """The benchmark's baselines: maps of another kind (contact, part), DDPM, a training penetration loss."""
+    from afforddex_core.training.cards import write_card
+    from afforddex_core.training.data import AffordanceItems, GraspItems
+
+    torch.set_num_threads(2)
+    objects = {s["object"] for s in __import__("json").loads((tiny / "index.json").read_text())}
+    grasp_items = GraspItems(tiny, objects, 256, target="contact")
+    name, k = grasp_items.items[0]
+    z = load_scene(str(tiny / "scenes" / f"{name}.npz"))
+    item = grasp_items[0]
+    assert item["affordance"].shape == (256,) and float(item["affordance"].max()) <= 1.0
+    part = AffordanceItems(tiny, objects, 128, target="part")[0]
+    assert set(part["affordance"].unique().tolist()) <= {0.0, 1.0}
+    assert z["contact"].shape[0] == len(z["grasp_group"])
+    variants = {"ddpm": {"objective": "ddpm"}, "pen": {"penetration_loss": 10.0}, "contact": {"target": "contact"}}
+    for name, extra in variants.items():
+        cfg = TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / name), split="close_set", epochs=1,
+                          batch=8, points=256, val_items=8, **extra)
+        metrics = train(cfg, log=lambda _: None)
+        model, meta = load_model(tmp_path / name / "model.pt")
+        assert meta["train_config"]["objective"] == extra.get("objective", "flow")
+        assert meta["train_config"]["penetration_loss"] == extra.get("penetration_loss", 0.0)
+        assert np.isfinite(metrics["train_loss"])
+        samplers = ("ddpm", "ddim") if name == "ddpm" else ("euler",)
+        for sampler in samplers:
+            x, _ = model.sample(torch.rand(1, 256, 3) * 0.1, torch.rand(1, 256), torch.randn(1, 384),
+                                torch.zeros(1, 6), 2, 5, sampler=sampler)
+            assert x.shape == (2, 25) and torch.isfinite(x).all()
+    afm = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm_part"), split="close_set", epochs=1,
+                      batch=8, points=256, val_items=8, target="part")
+    assert np.isfinite(train(afm, log=lambda _: None)["train_loss"])
+    assert "part map instead of the affordance" in write_card(tmp_path / "afm_part", "afforddex train afm").read_text()
+    with pytest.raises(ValueError, match="GFM options"):
+        TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
+    with pytest.raises(ValueError, match="target must be"):
+        TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
