@@ -122,9 +122,10 @@ class Benchmark:
         self.missing = {m.key: [k for k in m.models() if paths[k] is None] for m in methods}
         self.methods = [m for m in methods if not self.missing[m.key]]
         self.missing = {k: v for k, v in self.missing.items() if v}
-        self.models = {k: load_model(p)[0] for k, p in paths.items() if p is not None}
-        self.map_kind = {k: load_model(p)[1]["train_config"].get("target", "affordance")
-                         for k, p in paths.items() if p is not None and k.startswith("afm")}
+        loaded = {k: load_model(p) for k, p in paths.items() if p is not None}
+        self.models = {k: model for k, (model, _) in loaded.items()}
+        self.map_kind = {k: meta["train_config"].get("target", "affordance") for k, (_, meta) in loaded.items()
+                         if meta["kind"] == "afm"}
         hand_cfg = load_hand_config("leap_right")
         self.text = get_text_encoder("minilm")
         self.dense = HandModel(hand_cfg)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from afforddex_core.benchmark.methods import METHODS, MODELS
+from afforddex_core.benchmark.methods import METHODS, MODELS, SPLITS
 from afforddex_core.benchmark.run import REFERENCES
 
 # (key, header, format); arrows say which way is better
@@ -38,7 +38,8 @@ def _header(extra: tuple[str, ...] = ()) -> list[str]:
 def _missing(result: dict) -> list[str]:
     if not result["missing"]:
         return []
-    out = ["", "Not trained yet, so not in the table (`afforddex eval train --split ...` trains them):"]
+    split = next((k for k, v in SPLITS.items() if v == result["model_split"]), result["model_split"])
+    out = ["", f"Not trained yet, so not in the table (`afforddex eval train --split {split}` trains them):"]
     for key, models in result["missing"].items():
         out.append(f"- {METHODS[key].label}: " + ", ".join(f"`{m}` ({' '.join(MODELS[m].options) or 'defaults'})"
                                                             for m in models))
@@ -62,6 +63,8 @@ def main_table(result: dict) -> str:
 
 
 def ablation_table(result: dict) -> str:
+    if not any(k in METHODS for k in result["methods"]):
+        return "No method of the ablations is trained on this split yet."
     lines = _header(("map IoU",))
     for block in ("representation", "generative", "optimisation"):
         keys = [k for k in result["methods"] if k in METHODS and (METHODS[k].table == block or k == "ours")]
