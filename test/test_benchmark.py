@@ -69,13 +69,13 @@ def _figures(result: dict) -> dict:
 
 def test_same_seed_same_numbers_whatever_else_runs(scenes):
     torch.set_num_threads(2)
-    cfg = _cfg(scenes, stride=4)
+    cfg = _cfg(scenes, stride=4, iterations=10)
     both = run_benchmark(cfg, [METHODS["ours"], METHODS["gt_affordance"]])
     again = run_benchmark(cfg, [METHODS["gt_affordance"], METHODS["ours"]])
     alone = run_benchmark(cfg, [METHODS["gt_affordance"]])
     assert _figures(both) == _figures(again)
     assert _figures(both)["gt_affordance"] == _figures(alone)["gt_affordance"]
-    other_seed = run_benchmark(_cfg(scenes, stride=4, seed=1), [METHODS["gt_affordance"]])
+    other_seed = run_benchmark(_cfg(scenes, stride=4, iterations=10, seed=1), [METHODS["gt_affordance"]])
     assert _figures(other_seed)["gt_affordance"] != _figures(alone)["gt_affordance"]
 
 
