@@ -15,13 +15,14 @@ COMMANDS = ("use the mug by its handle", "hold the mug from above", "hand over t
             "lift the mug from the left by its body")
 
 
-def _cloud(points: int, index: int) -> np.ndarray:
+def mug_cloud(points: int, index: int) -> np.ndarray:
+    """A mug of the catalogue standing on z = 0, 0.5 m in front of the origin: the benchmarks' scene."""
     pts, _, _ = sample_object("mug", index, seed=0).surface(points, seed=index)
     return (pts - np.array([0.0, 0.0, pts[:, 2].min()]) + np.array([0.5, 0.0, 0.0])).astype(np.float32)
 
 
 def run(planner: GraspPlanner, calls: int, grasps: int, points: int) -> Iterator[str]:
-    clouds = [_cloud(points, i) for i in range(4)]
+    clouds = [mug_cloud(points, i) for i in range(4)]
     planner.plan(clouds[0], command=COMMANDS[0], num_grasps=grasps)  # warm-up: caches, lazy imports
     rows: list[dict[str, float]] = []
     for i in range(calls):

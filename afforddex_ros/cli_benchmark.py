@@ -15,10 +15,10 @@ def _fail(message: str) -> None:
 
 
 def run_tables(split_name: str, methods_text: str, data: Path, release: Path, stride: int, grasps: int,
-               iterations: int, seed: int, out: Path, models_root: Path) -> None:
+               iterations: int, seed: int, out: Path, models_root: Path, merge: bool = False) -> None:
     from afforddex_core.benchmark.charts import bar_charts
     from afforddex_core.benchmark.methods import parse_methods, parse_split
-    from afforddex_core.benchmark.run import BenchConfig, run_benchmark
+    from afforddex_core.benchmark.run import BenchConfig, merge_results, run_benchmark
     from afforddex_core.benchmark.tables import SPLIT_NAMES, ablation_table, generalisation_table, main_table
 
     try:
@@ -32,15 +32,23 @@ def run_tables(split_name: str, methods_text: str, data: Path, release: Path, st
                        stride=stride, grasps=grasps, iterations=iterations, seed=seed)
     import dataclasses
 
+    earlier = json.loads((out / f"{split}.json").read_text()) if merge and (out / f"{split}.json").is_file() else None
+
+    def merged(new: dict, key: str | None = None) -> dict:
+        if earlier is None:
+            return new
+        return merge_results(earlier[key] if key else earlier, new)
+
     try:
         if split == "one_shot_a":  # zero-shot (Open Set A's models) against one-shot, on the same objects
-            zero = run_benchmark(dataclasses.replace(base, model_split="open_set_a"), methods, progress=typer.echo)
-            one = run_benchmark(base, methods, progress=typer.echo)
+            zero = merged(run_benchmark(dataclasses.replace(base, model_split="open_set_a"), methods,
+                                        progress=typer.echo), "zero_shot")
+            one = merged(run_benchmark(base, methods, progress=typer.echo), "one_shot")
             result = {"zero_shot": zero, "one_shot": one}
             text = ["# Generalisation: zero-shot against one-shot", "", generalisation_table(zero, one)]
             charts = [bar_charts(one, out / f"{split}_bars.png", f"{SPLIT_NAMES[split]}, one-shot models")]
         else:
-            result = run_benchmark(base, methods, progress=typer.echo)
+            result = merged(run_benchmark(base, methods, progress=typer.echo))
             text = [f"# Benchmark on {SPLIT_NAMES[split]}", "", main_table(result), "", "## Ablations", "",
                     ablation_table(result)]
             charts = [bar_charts(result, out / f"{split}_bars.png", SPLIT_NAMES[split])]

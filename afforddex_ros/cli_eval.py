@@ -26,6 +26,8 @@ def eval_benchmark(
     seed: int = typer.Option(0),
     out: Path = typer.Option(Path("benchmark/results"), help="folder for SPLIT.md, SPLIT.json, SPLIT_bars.png"),
     models_root: Path = typer.Option(Path("benchmark"), help="benchmark models (ROOT/SPLIT/KEY/model.pt)"),
+    merge: bool = typer.Option(False, "--merge", help="keep the rows of other methods from OUT/SPLIT.json (run with "
+                               "the same settings): add methods without re-running the rest"),
 ) -> None:
     """`afforddex eval --split A --methods all`: the paper's tables for our methods and baselines."""
     if ctx.invoked_subcommand is not None:
@@ -33,7 +35,7 @@ def eval_benchmark(
     if split is None:
         typer.echo(ctx.get_help())
         raise typer.Exit(0)
-    run_tables(split, methods, data, release, stride, grasps, iterations, seed, out, models_root)
+    run_tables(split, methods, data, release, stride, grasps, iterations, seed, out, models_root, merge)
 
 
 @eval_app.command("intention")

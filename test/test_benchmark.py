@@ -15,7 +15,7 @@ import pytest
 import torch
 
 from afforddex_core.benchmark.methods import METHODS, MODELS, model_path, parse_methods, parse_split
-from afforddex_core.benchmark.run import BenchConfig, run_benchmark
+from afforddex_core.benchmark.run import BenchConfig, merge_results, run_benchmark
 from afforddex_core.data.builder.rebuild import rebuild
 from afforddex_core.data.splits import unseen_categories
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
@@ -70,11 +70,14 @@ def _figures(result: dict) -> dict:
 def test_same_seed_same_numbers_whatever_else_runs(scenes):
     torch.set_num_threads(2)
     cfg = _cfg(scenes, stride=4, iterations=10)
-    both = run_benchmark(cfg, [METHODS["ours"], METHODS["gt_affordance"]])
-    again = run_benchmark(cfg, [METHODS["gt_affordance"], METHODS["ours"]])
+    both = run_benchmark(cfg, [METHODS["gt_affordance"], METHODS["ours"]])
     alone = run_benchmark(cfg, [METHODS["gt_affordance"]])
-    assert _figures(both) == _figures(again)
+    ours = run_benchmark(cfg, [METHODS["ours"]])
     assert _figures(both)["gt_affordance"] == _figures(alone)["gt_affordance"]
+    merged = merge_results(alone, ours)  # `afforddex eval --merge`: rows added without re-running the rest
+    assert _figures(merged) == _figures(both) and list(merged["methods"])[2:] == ["ours", "gt_affordance"]
+    with pytest.raises(ValueError, match="another configuration"):
+        merge_results(alone, dict(ours, config={**ours["config"], "iterations": 11}))
     other_seed = run_benchmark(_cfg(scenes, stride=4, iterations=10, seed=1), [METHODS["gt_affordance"]])
     assert _figures(other_seed)["gt_affordance"] != _figures(alone)["gt_affordance"]
 

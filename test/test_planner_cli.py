@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 from afforddex_core.planner import GraspPlanner, PlanningError
-from afforddex_core.planner_benchmark import _cloud
+from afforddex_core.planner_benchmark import mug_cloud
 
 CLI = [sys.executable, "-m", "afforddex_ros.cli"]
 
 
 def test_plan_prints_grasps_and_draws_a_png(tmp_path):
     cloud = tmp_path / "mug.npy"
-    np.save(cloud, _cloud(4096, 0))
+    np.save(cloud, mug_cloud(4096, 0))
     png, js = tmp_path / "plan.png", tmp_path / "grasps.json"
     done = subprocess.run([*CLI, "plan", "--cloud", str(cloud), "--command", "use the mug by its handle", "--grasps",
                            "3", "--iterations", "10", "--png", str(png), "--json", str(js)],
@@ -52,9 +52,9 @@ def test_planner_input_checks(planner):
         planner.prepare_cloud(np.zeros((5, 4, 3)))
     with pytest.raises(PlanningError, match="usable points"):
         planner.prepare_cloud(np.full((100, 3), np.inf))
-    pts, notes = planner.prepare_cloud(np.concatenate([_cloud(5000, 1), np.full((3, 3), np.nan)]))
+    pts, notes = planner.prepare_cloud(np.concatenate([mug_cloud(5000, 1), np.full((3, 3), np.nan)]))
     assert pts.shape == (4096, 3) and any("NaN" in n for n in notes)
     with pytest.raises(PlanningError, match="neither a command nor an instruction"):
-        planner.plan(_cloud(4096, 0))
+        planner.plan(mug_cloud(4096, 0))
     with pytest.raises(PlanningError, match="num_grasps"):
-        planner.plan(_cloud(4096, 0), command="lift the mug", num_grasps=1000)
+        planner.plan(mug_cloud(4096, 0), command="lift the mug", num_grasps=1000)

@@ -215,3 +215,16 @@ def run_benchmark(cfg: BenchConfig, methods: list[Method], progress: Callable[[s
     for i, s in enumerate(tqdm(scenes, desc=f"benchmark {label}", disable=progress is None)):
         bench.run_case(i, load_case(Path(cfg.data), Path(cfg.release), s, bench.dense))
     return bench.result(len(scenes))
+
+
+def merge_results(old: dict, new: dict) -> dict:
+    """`new` with the method rows of `old` that it lacks, when both ran with the same configuration (the
+    rows are independent of each other: the same seed gives a method the same numbers in any company).
+    Rows come in the order references, then METHODS."""
+    if old.get("config") != new["config"] or old.get("split") != new["split"]:
+        raise ValueError("the earlier result ran with another configuration; run without merging")
+    rows = {**old["methods"], **new["methods"]}
+    order = [*REFERENCES, *METHODS]
+    merged = dict(new, methods={k: rows[k] for k in order if k in rows})
+    merged["missing"] = {k: v for k, v in {**old.get("missing", {}), **new["missing"]}.items() if k not in rows}
+    return merged

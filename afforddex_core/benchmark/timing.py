@@ -15,18 +15,17 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from afforddex_core.affordance.afm import AffordanceFlow
 from afforddex_core.benchmark.charts import line_chart
-from afforddex_core.data.objects.catalog import sample_object
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GraspFlow
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
 from afforddex_core.hand.config import load_hand_config
 from afforddex_core.hand.model import HandModel
 from afforddex_core.intention.instruction import DIRECTIONS
+from afforddex_core.planner_benchmark import mug_cloud
 
 SENTENCE = "use the mug by its handle"
 
@@ -40,12 +39,6 @@ class TimingConfig:
     ddim_steps: int = 20
     iterations: int = 200
     repeats: int = 5
-
-
-def mug_cloud(points: int, seed: int = 0) -> torch.Tensor:
-    pts, _, _ = sample_object("mug", 0, seed=0).surface(points, seed=seed)
-    pts = pts - np.array([0.0, 0.0, pts[:, 2].min()]) + np.array([0.5, 0.0, 0.0])
-    return torch.from_numpy(pts.astype(np.float32))
 
 
 def median_seconds(fn: Callable[[], object], repeats: int) -> float:
@@ -70,7 +63,7 @@ class StageTimer:
     def stages(self, cfg: TimingConfig, only_pipeline: bool = False) -> dict[str, float]:
         """Median seconds of each stage for one request of cfg.grasps grasps on a cfg.points cloud
         (only_pipeline: just ours, keyed afm, gfm, optimise)."""
-        cloud = mug_cloud(cfg.points)[None]
+        cloud = torch.from_numpy(mug_cloud(cfg.points, 0))[None]
         gen = torch.Generator().manual_seed(0)
         affordance = self.afm.predict(cloud, self.text, self.direction, cfg.afm_steps, gen)[0]
         idx = torch.linspace(0, cfg.points - 1, 512).round().long()
