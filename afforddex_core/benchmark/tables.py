@@ -50,7 +50,8 @@ def _preamble(result: dict) -> list[str]:
     cfg = result["config"]
     which = SPLIT_NAMES.get(result["split"], result["split"])
     models = "" if result["model_split"] == result["split"] else f", models trained on `{result['model_split']}`"
-    return [f"Test scenes of {which}: {result['scenes']} (every {cfg['stride']}th test object{models}); "
+    every = "every test object" if cfg["stride"] == 1 else f"1 test object in {cfg['stride']}"
+    return [f"Test scenes of {which}: {result['scenes']} ({every}{models}); "
             f"{cfg['grasps']} grasps a scene and method; seed {cfg['seed']}; AFM {cfg['afm_steps']} steps, GFM "
             f"{cfg['gfm_steps']} steps, {cfg['iterations']} optimisation iterations.", ""]
 
