@@ -113,8 +113,8 @@ def test_method_and_split_names():
 
 
 def test_ddpm_sampling_is_slower_than_flow_matching_as_measured():
-    """The same network: flow matching's 20 Euler steps against DDPM's 100 ancestral levels, and DDIM at
-    20 steps costs about what flow matching does (one network call a step)."""
+    """The same network: flow matching's 20 Euler steps against DDPM's 100 ancestral levels (each one
+    network call; `afforddex bench stages` also times DDIM at 20 steps)."""
     torch.set_num_threads(2)
     flow = GraspFlow(GFMConfig()).eval()
     ddpm = GraspFlow(GFMConfig(objective="ddpm")).eval()
