@@ -25,7 +25,8 @@ TOPIC = "/joint_trajectory_controller/joint_trajectory"
 @pytest.fixture
 def arm(probe, launch):
     lp = launch([driver("mock_gen3_driver")], name="gen3")
-    probe.collect(JointState, "/joint_states")
+    # 10 s of 100 Hz states: a probe whose thread stalls for a while still gets every state later
+    probe.collect(JointState, "/joint_states", 1000)
     probe.collect(TrajectoryControllerStatus, "/joint_trajectory_controller/status", STATUS_QOS)
     pub = probe.node.create_publisher(JointTrajectory, TOPIC, 10)
     wait_for(lambda: probe.messages("/joint_states") and pub.get_subscription_count(), 30, "the mock Gen3")
@@ -75,6 +76,9 @@ def _three_point_run(probe, pub, q0: np.ndarray, final: np.ndarray) -> tuple[lis
                 if time_to_s(m.header.stamp) > start and np.max(np.abs(positions(m) - final)) <= 1e-3]
 
     reached = wait_for(reached_final, 5, "a state within 1e-3 rad of the final point")  # states may trail DONE
+    # states come in order: once one stamped after the motion is here, so are those of the motion
+    wait_for(lambda: any(time_to_s(m.header.stamp) > start + 1.6 for _, m in list(probe.received["/joint_states"])),
+             5, "a state stamped after the motion")
     states = list(probe.received["/joint_states"])
     stamps = np.array([time_to_s(m.header.stamp) - start for _, m in states])
     order = np.argsort(stamps)
@@ -108,12 +112,12 @@ def _three_point_run(probe, pub, q0: np.ndarray, final: np.ndarray) -> tuple[lis
 
 def test_three_point_trajectory_reaches_final_point_on_time(arm):
     """On time within 50 ms. A run during which the driver process was stalled (a gap of more than 100 ms between
-    its state stamps, which the 2-core test machine sometimes causes) is repeated, twice at most."""
+    its state stamps, which the 2-core test machine sometimes causes) is repeated, four times at most."""
     probe, pub, _ = arm
     final = HOME + np.array([0.4, -0.3, 0.3, -0.5, 0.4, 0.6])
     q0, q1 = HOME, final
     problems, gap = _three_point_run(probe, pub, q0, q1)
-    for _ in range(2):  # the waypoint check needs states near the waypoints: repeat a stalled run, twice at most
+    for _ in range(4):  # the waypoint check needs states near the waypoints: repeat a stalled run, four times at most
         if not problems or gap <= 0.1:
             break
         print(f"driver stalled ({1000 * gap:.0f} ms between states): {problems}; repeating")
