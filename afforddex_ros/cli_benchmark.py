@@ -63,8 +63,10 @@ def run_tables(split_name: str, methods_text: str, data: Path, release: Path, st
 def eval_train(
     split: str = typer.Option("A", help="A | B | close | one-shot (one_shot_a)"),
     methods: str = typer.Option("all", help="'all' or method keys: the models they need"),
-    jobs: int = typer.Option(2, min=1, help="trainings at a time"),
-    threads: int = typer.Option(1, min=1, help="torch CPU threads per training"),
+    # measured on 2 cores: one training on both threads takes about 17 min, two at once on one thread each
+    # 45-55 min for the pair, so one at a time is the default
+    jobs: int = typer.Option(1, min=1, help="trainings at a time"),
+    threads: int = typer.Option(2, min=1, help="torch CPU threads per training"),
     data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory"),
     models_root: Path = typer.Option(Path("benchmark"), help="where benchmark models live (ROOT/SPLIT/KEY/)"),
 ) -> None:
