@@ -18,7 +18,9 @@ from afforddex_core.benchmark.methods import METHODS, MODELS, model_path, parse_
 from afforddex_core.benchmark.run import BenchConfig, merge_results, run_benchmark
 from afforddex_core.data.builder.rebuild import rebuild
 from afforddex_core.data.splits import unseen_categories
+from afforddex_core.eval.model_eval import EvalConfig, evaluate, table
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
+from afforddex_core.model_files import shipped_dir
 from afforddex_core.nn import diffusion
 
 RELEASE = Path(__file__).resolve().parents[1] / "dataset" / "release"
@@ -99,6 +101,25 @@ def test_cli_writes_the_tables_json_and_charts_and_names_untrained_methods(scene
     assert (out / "open_set_a_bars.png").read_bytes()[:4] == b"\x89PNG"
     bad = subprocess.run(cmd[:4] + ["--split", "C"], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "unknown split 'C'" in bad.stderr
+
+
+def test_eval_models_scores_raw_and_optimised_grasps_reproducibly(scenes):
+    """`afforddex eval models` (the issue-8 table): the same seed gives the same numbers; the optimisation
+    lowers the mean max-penetration of the shipped GFM's grasps; every figure is in its range."""
+    torch.set_num_threads(2)
+    data, release = scenes
+    cfg = EvalConfig(data=str(data), release=str(release), stride=4, grasps=2, iterations=40)
+    d = shipped_dir()
+    runs = [evaluate(cfg, d / "afm.pt", {"affordance": d / "gfm.pt"}, log=lambda _: None) for _ in range(2)]
+    assert runs[0] == runs[1]
+    r = runs[0]
+    m = r["methods"]["affordance"]
+    assert r["scenes"] >= 3 and m["grasps"] == 2 * r["scenes"] and 0.0 <= r["point_iou"] <= 1.0
+    assert m["opt_mean_pen_mm"] < m["raw_mean_pen_mm"], m
+    assert 0.0 < m["opt_moved_chamfer_cm"] < 3.0 and 0.0 < m["opt_gt_chamfer_cm"] < 20.0, m
+    for stage in ("raw", "opt"):
+        assert 0.0 <= m[f"{stage}_sim_paper_pct"] <= 100.0 and m[f"{stage}_q1"] >= 0.0
+    assert "| affordance | GFM + optimisation |" in table(r)
 
 
 def test_method_and_split_names():

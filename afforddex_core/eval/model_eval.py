@@ -5,8 +5,9 @@ subsets of the training cloud size, averaged) against the ground truth on full 4
 one sentence per group. Grasps: for each evaluated scene, the group of its first grasp; the
 pipeline's own AFM affordance conditions GFM; `grasps` samples per group, raw and after the
 affordance-guided optimisation; max penetration (object surface samples), simulation success (both
-criteria), Q1 (eval/force_closure.py), the diversity of the group's samples (eval/diversity.py) and
-the hand chamfer moved by the optimisation. Objects are taken in name order, every
+criteria), Q1 (eval/force_closure.py), the hand chamfer to the nearest ground-truth grasp (all four per
+grasp by benchmark/scene.score), the diversity of the group's samples and the hand chamfer moved by the
+optimisation. Objects are taken in name order, every
 `stride`-th, so that runs are reproducible and sized to fit.
 """
 
@@ -23,14 +24,10 @@ import torch
 from tqdm import tqdm
 
 from afforddex_core.affordance.metrics import point_iou
-from afforddex_core.data.builder.rebuild import object_from_record
+from afforddex_core.benchmark.scene import Outcomes, load_case, score
 from afforddex_core.data.datasets import direction_one_hot, load_scene
-from afforddex_core.data.synthesis.hold_test import HoldTester
-from afforddex_core.eval.diversity import grasp_diversity
 from afforddex_core.eval.feature_metrics import GROUND_TRUTH, FeatureMetrics
-from afforddex_core.eval.force_closure import grasp_q1
-from afforddex_core.eval.grasp_metrics import hand_chamfer, max_penetration
-from afforddex_core.eval.sim_success import simulate
+from afforddex_core.eval.grasp_metrics import hand_chamfer
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
 from afforddex_core.hand.config import load_hand_config
@@ -59,9 +56,19 @@ class EvalConfig:
 @dataclass
 class MethodResult:
     name: str
-    raw: dict[str, list] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "q1": [], "div": []})
-    opt: dict[str, list] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "q1": [], "div": [],
-                                                          "moved": []})
+    raw: dict[str, list] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "q1": [], "cd": [],
+                                                          "div": []})
+    opt: dict[str, list] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "q1": [], "cd": [],
+                                                          "div": [], "moved": []})
+
+    def add(self, stage: str, o: Outcomes) -> None:
+        d = getattr(self, stage)
+        d["pen"] += o.penetration.tolist()
+        d["all6"] += o.all_six.tolist()
+        d["paper"] += o.paper.tolist()
+        d["q1"] += o.q1.tolist()
+        d["cd"] += o.gt_chamfer.tolist()
+        d["div"].append(o.diversity)
 
     def summary(self) -> dict[str, float]:
         out = {}
@@ -72,6 +79,7 @@ class MethodResult:
             out[f"{stage}_sim_paper_pct"] = float(100 * np.mean(d["paper"])) if d["paper"] else float("nan")
             out[f"{stage}_sim_all6_pct"] = float(100 * np.mean(d["all6"])) if d["all6"] else float("nan")
             out[f"{stage}_q1"] = float(np.mean(d["q1"])) if d["q1"] else float("nan")
+            out[f"{stage}_gt_chamfer_cm"] = float(100 * np.mean(d["cd"])) if d["cd"] else float("nan")
             for key, attr in (("dt_cm", "translation_cm"), ("dr_deg", "rotation_deg"), ("dq_deg", "joints_deg")):
                 out[f"{stage}_{key}"] = float(np.mean([getattr(v, attr) for v in d["div"]])) if d["div"] else float("nan")
         if self.opt["moved"]:
@@ -129,52 +137,27 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         if cfg.affordance_only:
             continue
         # grasps for the group of the scene's first grasp, on the predicted affordance
-        g = int(z["grasp_group"][0])
-        group = meta["groups"][g]
+        case = load_case(Path(cfg.data), Path(cfg.release), s, dense)
+        g, group = case.group, meta["groups"][case.group]
         if features is not None:  # every group's guidance joins the pools; the ground truth of group g
             entries = [features.guidance(meta["category"], f"{h['part']}/{h['direction']}", h["sentences"][0])
                        for h in meta["groups"]]
-            rows = np.flatnonzero(z["grasp_group"] == g)[: cfg.grasps]
-            gt_pose = torch.from_numpy(z["hand_pose"][rows])
-            features.add(GROUND_TRUTH, entries[g], gt_pose[:, :3, :3], gt_pose[:, :3, 3],
-                         torch.from_numpy(z["joints"][rows]), pts[0])
-        feats, onehot = text.encode([group["sentences"][0]]), direction_one_hot(group["direction"])[None]
+            features.add(GROUND_TRUTH, entries[g], *case.gt_grasps(cfg.grasps), pts[0])
+        feats, onehot = text.encode([group["sentences"][0]]), case.direction
         affordance = afm.predict(pts, feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature)[0]
-        record = json.loads(Path(cfg.release, "objects", f"{s['object']}.json").read_text())["object"]
-        obj = object_from_record(record)
-        scene_from_object = z["scene_from_object"].astype(np.float64)
-        surface, normals, _ = obj.surface(4096, seed=0)
-        surface_np = surface @ scene_from_object[:3, :3].T + scene_from_object[:3, 3]
-        surface_scene, normals_scene = torch.tensor(surface_np), normals @ scene_from_object[:3, :3].T
-        centre = 0.5 * (surface_np.min(0) + surface_np.max(0))
-        object_from_scene = np.linalg.inv(scene_from_object)
-        tester = HoldTester(hand_cfg, obj)
         idx = np.round(np.linspace(0, pts.shape[1] - 1, 512)).astype(int)
         for name, net in nets.items():
             with torch.no_grad():
                 x, origin = net.sample(pts[:, idx], affordance[None, idx], feats, onehot, cfg.grasps, cfg.gfm_steps, gen)
                 r, t, q = coder.decode(x, origin)
             refined = optimize_grasps(light, r, t, q, pts[0], affordance, ocfg)
+            opt = (refined.rotation, refined.translation, refined.joints)
+            for stage, grasps in (("raw", (r, t, q)), ("opt", opt)):
+                results[name].add(stage, score(case, grasps, dense, light))
+                if features is not None:
+                    features.add(f"{name}/{stage}", entries[g], *grasps, pts[0])
             with torch.no_grad():
-                for stage, (rr, tt, qq) in (("raw", (r, t, q)),
-                                            ("opt", (refined.rotation, refined.translation, refined.joints))):
-                    pose = dense.forward(rr.double(), tt.double(), qq.double())
-                    pen = max_penetration(dense, pose, surface_scene).numpy()
-                    r_np, t_np, q_np = (a.double().numpy() for a in (rr, tt, qq))
-                    sim = simulate(dense, obj, object_from_scene, r_np, t_np, q_np, pen, tester)
-                    hand_pts, _, hand_links = dense.surface_points(pose)
-                    d = getattr(results[name], stage)
-                    d["q1"] += grasp_q1(hand_pts.numpy(), hand_links.numpy(), surface_np, normals_scene, centre,
-                                        pen).tolist()
-                    d["div"].append(grasp_diversity(r_np, t_np, q_np))
-                    if features is not None:
-                        features.add(f"{name}/{stage}", entries[g], rr, tt, qq, pts[0])
-                    d["pen"] += pen.tolist()
-                    d["all6"] += sim.all_six.tolist()
-                    d["paper"] += sim.paper.tolist()
-                raw_pose = dense.forward(r.double(), t.double(), q.double())
-                opt_pose = dense.forward(refined.rotation.double(), refined.translation.double(),
-                                         refined.joints.double())
+                raw_pose, opt_pose = (dense.forward(*(a.double() for a in x)) for x in ((r, t, q), opt))
                 results[name].opt["moved"] += hand_chamfer(dense, raw_pose, opt_pose).numpy().tolist()
     return {"split": cfg.split, "objects": cfg.objects, "scenes": len(scenes), "affordance_items": len(ious),
             "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,
@@ -194,15 +177,17 @@ def table(result: dict) -> str:
              f"{result['part_mask_oracle_iou']:.3f}); AFM noise temperature {result.get('afm_temperature', 1.0)}",
              "",
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
-             "sim success, all six (%) | Q1 | dt (cm) | dr (deg) | dq (deg) | hand moved by optimisation (cm) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "sim success, all six (%) | Q1 | CD to the nearest ground truth (cm) | dt (cm) | dr (deg) | dq (deg) | "
+             "hand moved by optimisation (cm) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, m in result["methods"].items():
         for stage in ("raw", "opt"):
             moved = f"{m['opt_moved_chamfer_cm']:.2f}" if stage == "opt" and "opt_moved_chamfer_cm" in m else ""
             lines.append(f"| {name} | {'GFM' if stage == 'raw' else 'GFM + optimisation'} | "
                          f"{m[f'{stage}_median_pen_mm']:.2f} | {m[f'{stage}_mean_pen_mm']:.2f} | "
                          f"{m[f'{stage}_sim_paper_pct']:.1f} | {m[f'{stage}_sim_all6_pct']:.1f} | "
-                         f"{m.get(f'{stage}_q1', float('nan')):.4f} | {m.get(f'{stage}_dt_cm', float('nan')):.2f} | "
+                         f"{m.get(f'{stage}_q1', float('nan')):.4f} | {m.get(f'{stage}_gt_chamfer_cm', float('nan')):.2f} | "
+                         f"{m.get(f'{stage}_dt_cm', float('nan')):.2f} | "
                          f"{m.get(f'{stage}_dr_deg', float('nan')):.2f} | {m.get(f'{stage}_dq_deg', float('nan')):.2f} | "
                          f"{moved} |")
     fm = result.get("feature_metrics") or {}
