@@ -57,8 +57,9 @@ class Case:
         return [self.z["affordance"][self.group].astype(np.float32)]
 
 
-def load_case(data: Path, release: Path, scene: dict, hand: HandModel) -> Case:
-    z = load_scene(str(Path(data, "scenes", f"{scene['scene']}.npz")))
+def load_case(data: Path, release: Path, scene: dict, hand: HandModel, z: dict | None = None) -> Case:
+    """`z`: the scene file when the caller has already read it."""
+    z = z if z is not None else load_scene(str(Path(data, "scenes", f"{scene['scene']}.npz")))
     g = int(z["grasp_group"][0])
     group = z["meta"]["groups"][g]
     record = json.loads(Path(release, "objects", f"{scene['object']}.json").read_text())["object"]

@@ -137,7 +137,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         if cfg.affordance_only:
             continue
         # grasps for the group of the scene's first grasp, on the predicted affordance
-        case = load_case(Path(cfg.data), Path(cfg.release), s, dense)
+        case = load_case(Path(cfg.data), Path(cfg.release), s, dense, z)
         g, group = case.group, meta["groups"][case.group]
         if features is not None:  # every group's guidance joins the pools; the ground truth of group g
             entries = [features.guidance(meta["category"], f"{h['part']}/{h['direction']}", h["sentences"][0])
@@ -157,7 +157,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                 if features is not None:
                     features.add(f"{name}/{stage}", entries[g], *grasps, pts[0])
             with torch.no_grad():
-                raw_pose, opt_pose = (dense.forward(*(a.double() for a in x)) for x in ((r, t, q), opt))
+                raw_pose, opt_pose = (dense.forward(*(a.double() for a in g_)) for g_ in ((r, t, q), opt))
                 results[name].opt["moved"] += hand_chamfer(dense, raw_pose, opt_pose).numpy().tolist()
     return {"split": cfg.split, "objects": cfg.objects, "scenes": len(scenes), "affordance_items": len(ious),
             "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,
