@@ -83,10 +83,11 @@ class GoalRun:
 @pytest.fixture
 def hardware(request, probe, launch):
     # the probe listens to what the tests look at and no more: every 100 Hz topic costs it CPU
-    probe.collect(JointState, "/joint_states")
+    # 10 s of the 100 Hz topics: a probe whose thread stalls for a while still gets every message later
+    probe.collect(JointState, "/joint_states", 1000)
     probe.collect(JointTrajectory, TRAJ)
     probe.collect(TrajectoryControllerStatus, STATUS, LATCHED)
-    probe.collect(JointState, "/cmd_leap")
+    probe.collect(JointState, "/cmd_leap", 1000)
     arm = launch([driver("mock_gen3_driver")], name="arm")
     # the silence watchdog is what the kill test measures (the default 0.5 s); elsewhere it is relaxed so that a
     # process stalled by this 2-core machine's scheduler is not taken for a dead driver
