@@ -161,3 +161,12 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
+
+
+def test_validation_items_spread_over_the_whole_validation_set():
+    from afforddex_core.training.tasks import Task
+
+    idx = Task.validation_indices(None, 1000, 5)
+    assert idx == [0, 250, 500, 749, 999]  # evenly from first to last: every object's items, not a few scenes'
+    assert Task.validation_indices(None, 3, 256) == [0, 1, 2]
+    assert Task.subset_indices(None, 1000, 5) == [0, 1, 2, 3, 4]  # --limit still takes the first items

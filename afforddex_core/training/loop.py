@@ -72,7 +72,7 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
         task.to(device)
     if cfg.limit:
         train_set = Subset(train_set, task.subset_indices(len(train_set), cfg.limit))
-    val_subset = Subset(val_set, task.subset_indices(len(val_set), cfg.val_items))
+    val_subset = Subset(val_set, task.validation_indices(len(val_set), cfg.val_items))
     net = _LossNet(task)
     if world > 1:
         net = nn.parallel.DistributedDataParallel(net, device_ids=[device.index] if device.type == "cuda" else None)

@@ -45,8 +45,13 @@ class Task:
         return self.model.cfg.to_dict()
 
     def subset_indices(self, available: int, count: int) -> list[int]:
-        """The items a run limited to `count` uses (and the validation items evaluated each epoch): the first."""
+        """The items a run limited to `count` uses: the first."""
         return list(range(min(count, available)))
+
+    def validation_indices(self, available: int, count: int) -> list[int]:
+        """The validation items evaluated each epoch: `count` spread evenly over all of them, so over all the
+        validation objects (the first `count` would be a few scenes' items)."""
+        return sorted({int(round(i)) for i in np.linspace(0, available - 1, min(count, available))})
 
     def _text(self, batch: dict, device: torch.device) -> torch.Tensor:
         return self.sentences(batch["text"]).to(device)
