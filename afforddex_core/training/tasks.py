@@ -138,7 +138,7 @@ class EvaluatorTask(Task):
 
     def subset_indices(self, available: int, count: int) -> list[int]:
         """Spread over all objects, so that a batch holds several categories to tell apart."""
-        return sorted({int(round(i)) for i in np.linspace(0, available - 1, min(count, available))})
+        return self.validation_indices(available, count)
 
     def _terms(self, batch, model):
         dev = next(model.parameters()).device
