@@ -4,7 +4,9 @@ Plans the grasp motion (IK, timing, collision with the table and the latest scen
 sends the arm's JointTrajectory to the Gen3 controller and streams cmd_leap (LEAP
 convention) at a steady rate, watches /joint_states and the hand's states, and aborts
 when a driver is silent for 0.5 s, tracking error exceeds its tolerance, or planning
-fails (before anything moves). Cancel holds the arm where it is.
+fails (before anything moves). Cancel holds the arm where it is. After an abort for the
+arm driver's silence nothing is sent until it speaks again; then the arm is held, so a
+driver that was stalled, not dead, does not go on with the aborted motion.
 """
 
 from __future__ import annotations
@@ -103,8 +105,7 @@ class GraspDispatch(Node):
         self.lift_default = options.lift_height
         self.group = ReentrantCallbackGroup()
         self.arm_state, self.hand_state, self.cloud, self.object = _Latest(), _Latest(), _Latest(), _Latest()
-        self.create_subscription(JointState, arm_state, lambda m: self.arm_state.set(m, self._now()), 10,
-                                 callback_group=self.group)
+        self.create_subscription(JointState, arm_state, self._on_arm_state, 10, callback_group=self.group)
         self.create_subscription(JointState, hand_state, lambda m: self.hand_state.set(m, self._now()), 10,
                                  callback_group=self.group)
         self.create_subscription(PointCloud2, cloud, lambda m: self.cloud.set(m, self._now()), LATCHED,
@@ -121,6 +122,7 @@ class GraspDispatch(Node):
         self.hand_pub = self.create_publisher(JointState, hand_cmd, 10)
         self._busy = threading.Lock()
         self._stop_sent = (0.0, _STOP_S)
+        self._hold_on_return = threading.Event()  # set by a silence abort: a driver that was only stalled is stopped
         self.server = ActionServer(self, ExecuteGrasp, "/afforddex/execute_grasp", self.execute,
                                    goal_callback=self.on_goal, cancel_callback=self.on_cancel,
                                    callback_group=self.group)
@@ -133,6 +135,16 @@ class GraspDispatch(Node):
 
     def _now(self) -> float:
         return time.monotonic()
+
+    def _on_arm_state(self, msg: JointState) -> None:
+        self.arm_state.set(msg, self._now())
+        if self._hold_on_return.is_set():
+            # the goal was aborted for this driver's silence and nothing was sent to it then; a driver that was
+            # only stalled would now run the trajectory it still holds, so it is stopped where it is
+            self._hold_on_return.clear()
+            self.get_logger().warning("the arm driver is back after a silence abort; holding the arm")
+            # seen to rest off this callback: the watch needs the states that this callback takes in
+            threading.Thread(target=lambda: self._see_arm_to_rest(self._now(), self._hold_arm()), daemon=True).start()
 
     def on_goal(self, _goal) -> GoalResponse:
         if self._busy.locked():
@@ -151,6 +163,7 @@ class GraspDispatch(Node):
             return self._execute(handle)
 
     def _execute(self, handle) -> ExecuteGrasp.Result:
+        self._hold_on_return.clear()  # this goal sends its own trajectory
         goal = handle.request
         feedback = ExecuteGrasp.Feedback(phase="plan", progress=0.0)
         handle.publish_feedback(feedback)
@@ -184,7 +197,9 @@ class GraspDispatch(Node):
             verdict = monitor.check(now, arm_q, None if arm_stamp is None else arm_stamp, arm_rx, hand_rx)
             if verdict.status == "abort":
                 self.get_logger().error(f"grasp aborted: {verdict.reason}")
-                if "arm driver is silent" not in verdict.reason:
+                if "arm driver is silent" in verdict.reason:
+                    self._hold_on_return.set()
+                else:
                     self._see_arm_to_rest(self._now(), self._hold_arm())
                 handle.abort()
                 return ExecuteGrasp.Result(success=False, message=verdict.reason,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import signal
 import threading
@@ -66,10 +67,13 @@ class GoalRun:
         assert self.done.wait(timeout), "no result"
         return self.result
 
+    def moving(self) -> bool:
+        """The approach is 10 % done."""
+        return any(p == "approach" and pr > 0.1 for _, p, pr in self.feedback)
+
     def wait_moving(self, timeout: float = 60) -> None:
         """Until the approach is 10 % done; a goal that ends first fails the test with its message."""
-        wait_for(lambda: self.done.is_set() or any(p == "approach" and pr > 0.1 for _, p, pr in self.feedback),
-                 timeout, "motion under way")
+        wait_for(lambda: self.done.is_set() or self.moving(), timeout, "motion under way")
         assert not self.done.is_set(), f"the goal ended before moving: {self.result.result.message}"
 
     def phases(self) -> list[str]:
@@ -91,7 +95,7 @@ def hardware(request, probe, launch):
     arm = launch([driver("mock_gen3_driver")], name="arm")
     # the silence watchdog is what the kill test measures (the default 0.5 s); elsewhere it is relaxed so that a
     # process stalled by this 2-core machine's scheduler is not taken for a dead driver
-    silence = 0.5 if "killing" in request.node.name else 2.0
+    silence = 0.5 if "killing" in request.node.name or "stalled" in request.node.name else 2.0
     dispatch = launch([driver("mock_leap_driver"), driver("grasp_dispatch", silence_timeout_s=silence, **FAST)],
                       name="hand_dispatch")
     wait_for(lambda: probe.messages("/joint_states"), 60, "arm states")
@@ -172,10 +176,33 @@ def test_cancel_stops_the_arm_within_200_ms(hardware):
     assert max(e for _, e, _ in stops) <= 1.0, (stops, stalled)
 
 
-def _kill_once(probe, launch, arm, dispatch) -> float:
-    """Kill the arm driver mid-motion; seconds from the kill to the dispatcher's abort (its log line's stamp)."""
+def _resting_since(probe, after: float, count: int = 50) -> float | None:
+    """The stamp of the first of the arm driver's last `count` states (100 Hz) when all are stamped after
+    `after` (ROS time) and at rest; None otherwise."""
+    states = probe.messages("/joint_states")[-count:]
+    if len(states) < count or time_to_s(states[0].header.stamp) <= after:
+        return None
+    return time_to_s(states[0].header.stamp) if all(np.max(np.abs(m.velocity)) < 1e-6 for m in states) else None
+
+
+def _driver_pid(launched, executable: str) -> int:
+    """The pid of a node that `afforddex launch` started (from its log)."""
+    return int(re.search(rf"started {executable} \(pid (\d+)\)", launched.output()).group(1))
+
+
+def _kill_once(probe, arm, dispatch) -> float | None:
+    """Kill the arm driver mid-motion; seconds from the kill to the dispatcher's abort (its log line's stamp).
+    None when the goal ended before the kill because a driver went quiet for the watchdog's 0.5 s: the 2-core
+    test machine stalled a process (both drivers publish at 100 Hz); the arm driver is then alive, at rest."""
     run = GoalRun(probe, reachable_goal())
-    run.wait_moving()
+    wait_for(lambda: run.done.is_set() or run.moving(), 60, "motion under way")
+    if run.done.is_set():
+        message = run.result.result.message
+        assert "driver is silent" in message, f"the goal ended before moving: {message}"
+        print(f"before the kill: {message}; a stalled process, repeating")
+        ended = probe.now_s()
+        wait_for(lambda: _resting_since(probe, ended), 60, "the arm at rest")  # held when its driver returned
+        return None
     sent_before = len(probe.messages(TRAJ))
     killed_ros = probe.now_s()
     arm.proc.send_signal(signal.SIGKILL)
@@ -193,19 +220,52 @@ def _kill_once(probe, launch, arm, dispatch) -> float:
     return took
 
 
+KILL_TRIES = 4
+
+
 def test_killing_the_arm_driver_aborts_within_1_s_and_nothing_more_is_sent(hardware, launch):
     """Abort within 1 s of the kill (0.5 s of silence and the next check). When the 2-core test machine stalls
-    the dispatcher past that, the kill is repeated with a fresh arm driver, twice at most."""
+    the dispatcher past that, or stalls a driver so that the goal ends before the kill, the try is repeated (with
+    a fresh arm driver after a kill), four tries at most; every try is printed."""
     probe, arm, dispatch = hardware
-    took = _kill_once(probe, launch, arm, dispatch)
-    for again in range(2):
-        if took <= 1.0:
+    tries: list[float | None] = []
+    for n in range(KILL_TRIES):
+        if tries and tries[-1] is not None:  # the last try killed the arm driver: start another
+            arm = launch([driver("mock_gen3_driver")], name=f"arm_again_{n}")
+            count = len(probe.messages("/joint_states"))
+            wait_for(lambda c=count: len(probe.messages("/joint_states")) > c + 10, 60, "the new arm driver's states")
+        tries.append(_kill_once(probe, arm, dispatch))
+        if tries[-1] is not None and tries[-1] <= 1.0:
             break
-        arm = launch([driver("mock_gen3_driver")], name=f"arm_again_{again}")
-        count = len(probe.messages("/joint_states"))
-        wait_for(lambda n=count: len(probe.messages("/joint_states")) > n + 10, 60, "the new arm driver's states")
-        took = _kill_once(probe, launch, arm, dispatch)
-    assert took <= 1.0, f"aborted {took:.2f} s after the kill"
+    assert tries[-1] is not None and tries[-1] <= 1.0, f"no try aborted within 1 s of the kill: {tries}"
+
+
+def test_an_arm_driver_stalled_past_the_watchdog_is_held_when_it_returns(hardware):
+    """The arm driver stopped (SIGSTOP) mid-approach: the goal aborts for its silence and nothing is sent while
+    it is silent; once it runs again (SIGCONT) the dispatcher holds the arm, which comes to rest within 1 s and
+    stays there instead of finishing the aborted motion."""
+    probe, arm, dispatch = hardware
+    pid = _driver_pid(arm, "mock_gen3_driver")
+    run = GoalRun(probe, reachable_goal())
+    run.wait_moving()
+    sent_before = len(probe.messages(TRAJ))
+    os.kill(pid, signal.SIGSTOP)
+    try:
+        wrapped = run.wait(10)
+        assert not wrapped.result.success and "arm driver is silent" in wrapped.result.message
+        time.sleep(0.3)
+        assert len(probe.messages(TRAJ)) == sent_before, "nothing is sent to a silent arm"
+    finally:
+        os.kill(pid, signal.SIGCONT)
+    resumed = probe.now_s()
+    rest = wait_for(lambda: _resting_since(probe, resumed), 10, "the arm held after its driver returned")
+    print(f"stalled driver: at rest {rest - resumed:.2f} s after it ran again")
+    assert rest - resumed <= 1.0
+    assert len(probe.messages(TRAJ)) > sent_before, "the returned arm was sent a stop"
+    assert "back after a silence abort" in dispatch.output()
+    q = np.asarray(probe.messages("/joint_states")[-1].position)
+    time.sleep(1.0)
+    assert np.allclose(np.asarray(probe.messages("/joint_states")[-1].position), q), "the arm must stay put"
 
 
 def test_unreachable_grasp_is_refused_before_any_motion(hardware):
