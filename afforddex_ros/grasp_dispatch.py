@@ -138,17 +138,25 @@ class GraspDispatch(Node):
 
     def _on_arm_state(self, msg: JointState) -> None:
         self.arm_state.set(msg, self._now())
-        if self._hold_on_return.is_set():
-            # the goal was aborted for this driver's silence and nothing was sent to it then; a driver that was
-            # only stalled would now run the trajectory it still holds, so it is stopped where it is
+        # after an abort for this driver's silence nothing was sent to it; a driver that was only stalled
+        # would now run the trajectory it still holds, so it is stopped where it is. The goal lock keeps a
+        # new goal from starting meanwhile (and a goal that started first sends its own trajectory)
+        if self._hold_on_return.is_set() and self._busy.acquire(blocking=False):
             self._hold_on_return.clear()
             self.get_logger().warning("the arm driver is back after a silence abort; holding the arm")
             # seen to rest off this callback: the watch needs the states that this callback takes in
-            threading.Thread(target=lambda: self._see_arm_to_rest(self._now(), self._hold_arm()), daemon=True).start()
+            threading.Thread(target=self._hold_returned_arm, daemon=True).start()
+
+    def _hold_returned_arm(self) -> None:
+        try:
+            self._see_arm_to_rest(self._now(), self._hold_arm())
+        finally:
+            self._busy.release()
 
     def on_goal(self, _goal) -> GoalResponse:
         if self._busy.locked():
-            self.get_logger().warning("refusing a grasp goal: another one is executing")
+            self.get_logger().warning("refusing a grasp goal: another one is executing (or the arm is being "
+                                      "stopped after a silence abort)")
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
