@@ -24,7 +24,10 @@ class CloudReplay(Node):
         self.loop = declare(self, "loop", False, "Start over at the end")
         self.exit_when_done = declare(self, "exit_when_done", True, "End the node after the last message")
         wait_topics = declare(self, "wait_for_subscribers", [""],
-                              "Hold playback until each of these topics has a subscriber", element=str)
+                              "Hold playback until each of these topics has its subscribers", element=str)
+        self.min_subscribers = declare(self, "min_subscribers", 1,
+                                       "Subscribers each of those topics must have matched (the recorder counts)",
+                                       low=1, high=1000)
         self.wait_timeout = declare(self, "wait_timeout_s", 30.0, "Longest wait for those subscribers (s)",
                                     low=0.0, high=3600.0)
         self.start_delay = declare(self, "start_delay_s", 1.0,
@@ -57,7 +60,7 @@ class CloudReplay(Node):
 
     def on_tick(self) -> None:
         if self.start is None:
-            ready = all(self.pubs[t].get_subscription_count() > 0 for t in self.wait_topics)
+            ready = all(self.pubs[t].get_subscription_count() >= self.min_subscribers for t in self.wait_topics)
             if not ready and time.monotonic() - self.waited_since < self.wait_timeout:
                 return
             self.start = time.monotonic() + self.start_delay

@@ -175,6 +175,7 @@ def _replay(bag: Path, env: dict[str, str], log) -> Launcher:
     spec = NodeSpec(name="cloud_replay", executable="cloud_replay", exit_ends_launch=True,
                     inline_parameters={"bag": str(bag), "topics": REPLAYED, "exit_when_done": True,
                                        "wait_for_subscribers": REPLAYED, "start_delay_s": 1.0,
+                                       "min_subscribers": 2,  # cloud_fusion and this node's recorder
                                        "rate": 2.0})  # fusion pairs frames and poses by stamp: any speed fuses alike
     return Launcher(LaunchDescription(nodes=(spec,)), output=log, env=env).start()
 

@@ -5,6 +5,7 @@ field survives serialisation. Run as its own process."""
 from __future__ import annotations
 
 import sys
+import time
 
 import rclpy
 from rclpy.action import ActionServer
@@ -52,6 +53,11 @@ class Echo(Node):
         return g
 
     def execute(self, goal):
+        # Feedback is a volatile topic: sent before this side has discovered the client's subscription,
+        # it is lost (on a loaded machine discovery can trail the goal). Wait for the subscriber first.
+        deadline = time.monotonic() + 10.0
+        while self.count_subscribers("/echo/execute_grasp/_action/feedback") < 1 and time.monotonic() < deadline:
+            time.sleep(0.02)
         for phase, progress in (("approach", 0.3), ("grasp", 0.7)):
             goal.publish_feedback(ExecuteGrasp.Feedback(phase=phase, progress=progress))
         goal.succeed()

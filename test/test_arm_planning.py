@@ -129,3 +129,21 @@ def test_scene_cloud_blocks_the_arm_but_not_the_grasp_contact():
     with pytest.raises(PlanError, match="scene cloud"):
         PLANNER.plan(GraspGoal(palm, hand_q), np.asarray(ARM.home), np.zeros(16),
                      CollisionWorld(ARM.description, Table(), cloud=wall))
+
+
+def test_a_measured_start_a_little_past_a_limit_is_planned_from_the_limit():
+    """After a squeeze the twin's (or a real hand's) joint state can read a joint just past its limit; the
+    next grasp must still plan from there, and a state far outside is refused with the joint named."""
+    palm = np.eye(4)
+    palm[:3, :3] = np.stack([[0, -1.0, 0], [0, 0, 1.0], [-1.0, 0, 0]], axis=1)
+    palm[:3, 3] = (-0.075, 0.035, 0.125)
+    hand_q = np.array([0, 0.6, 0.6, 0.6] * 3 + [1.2, 0.6, 0.6, 0.6])
+    start = np.zeros(16)
+    j = HAND.names.index("rf_mcp")
+    start[j] = HAND.lower[j] - 0.01
+    motion = PLANNER.plan(GraspGoal(palm, hand_q), np.asarray(ARM.home), start)
+    _, q, _ = motion.samples()
+    assert q[0, 6 + j] == pytest.approx(HAND.lower[j])
+    start[j] = HAND.lower[j] - 0.2
+    with pytest.raises(PlanError, match=r"measured hand state is past its joint limits.*rf_mcp"):
+        PLANNER.plan(GraspGoal(palm, hand_q), np.asarray(ARM.home), start)

@@ -230,3 +230,22 @@ def test_sliding_window_publishes_on_each_frame(probe, launch, demo_bag):
         if clouds >= 4:
             break
     assert published >= 4 and clouds >= 4, f"sliding-window clouds per replay: {tries}"
+
+
+def test_replay_waits_until_every_named_topic_has_min_subscribers(probe, launch, demo_bag):
+    """A recorder subscribed to the replayed topics must not stand in for the node the replay feeds: with
+    min_subscribers 2 nothing is sent while one reader is matched, and everything once a second one is."""
+    depth = "/camera/depth/image_raw"
+    first = probe.collect(Image, depth)
+    replay = launch([{"name": "cloud_replay", "executable": "cloud_replay", "exit_ends_launch": False,
+                      "respawn": False,
+                      "parameters": [{"bag": str(demo_bag), "rate": 4.0, "exit_when_done": False, "topics": [depth],
+                                      "start_delay_s": 0.5, "wait_for_subscribers": [depth], "min_subscribers": 2}]}])
+    wait_for(lambda: "replaying" in replay.output(), 60, "the replay node to start")
+    time.sleep(4.0)
+    assert not first and "replay finished" not in replay.output()
+    second: list = []
+    probe.node.create_subscription(Image, depth, lambda m: second.append(m), 50)
+    wait_for(lambda: "replay finished" in replay.output(), 60, "the replay to finish")
+    frames = sum(1 for _ in read_messages(demo_bag, [depth]))
+    wait_for(lambda: len(first) == len(second) == frames, 15, f"both readers to get all {frames} frames")

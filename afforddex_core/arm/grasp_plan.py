@@ -52,6 +52,7 @@ class PlanOptions:
     pregrasp_hold_s: float = 0.3
     squeeze_min_s: float = 0.5
     check_step: float = 0.02  # rad: collision checks at least this fine along the path
+    start_tolerance: float = 0.05  # rad a measured start may read past a limit (contact, sensor noise)
     dt: float = 0.02  # s between trajectory samples
 
 
@@ -111,7 +112,7 @@ class GraspPlanner:
     def plan(self, goal: GraspGoal, arm_q: np.ndarray, hand_q: np.ndarray,
              world: CollisionWorld | None = None, lift: bool = True) -> GraspMotion:
         o = self.options
-        arm_q, hand_q = np.asarray(arm_q, dtype=float), np.asarray(hand_q, dtype=float)
+        arm_q, hand_q = self._measured_start(arm_q, hand_q)
         grasp_hand = self._hand_within_limits(goal.hand_q, "grasp")
         pre_hand = self._hand_within_limits(goal.pregrasp_q if goal.pregrasp_q is not None else 0.5 * grasp_hand,
                                             "pre-grasp")
@@ -175,6 +176,21 @@ class GraspPlanner:
             except PlanError as err:
                 first_error = first_error or err
         raise first_error or PlanError("approach segment: no collision-free path", "approach")
+
+    def _measured_start(self, arm_q: np.ndarray, hand_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The measured state, brought inside the limits: a squeeze against an object or a sensor can
+        read a joint a little past its limit, and the plan must still start where the robot is."""
+        arm_q, hand_q = np.asarray(arm_q, dtype=float), np.asarray(hand_q, dtype=float)
+        arm, hand, tol = self.arm.arm, self.arm.hand, self.options.start_tolerance
+        for q, group, what in ((arm_q, arm, "arm"), (hand_q, hand, "hand")):
+            if q.shape != (len(group),) or not np.all(np.isfinite(q)):
+                raise PlanError(f"the measured {what} state must be {len(group)} finite values, got shape {q.shape}")
+            past = np.maximum(group.lower - q, q - group.upper)
+            if np.any(past > tol):
+                bad = {group.names[i]: round(float(past[i]), 3) for i in np.flatnonzero(past > tol)}
+                raise PlanError(f"the measured {what} state is past its joint limits by more than {tol} rad "
+                                f"(rad past): {bad}", "approach")
+        return np.clip(arm_q, arm.lower, arm.upper), np.clip(hand_q, hand.lower, hand.upper)
 
     def _hand_within_limits(self, q: np.ndarray, what: str) -> np.ndarray:
         q = np.asarray(q, dtype=float)
