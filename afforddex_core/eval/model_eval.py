@@ -157,7 +157,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                 if features is not None:
                     features.add(f"{name}/{stage}", entries[g], *grasps, pts[0])
             with torch.no_grad():
-                raw_pose, opt_pose = (dense.forward(*(a.double() for a in g_)) for g_ in ((r, t, q), opt))
+                raw_pose, opt_pose = (dense.forward(*(a.double() for a in grasp)) for grasp in ((r, t, q), opt))
                 results[name].opt["moved"] += hand_chamfer(dense, raw_pose, opt_pose).numpy().tolist()
     return {"split": cfg.split, "objects": cfg.objects, "scenes": len(scenes), "affordance_items": len(ious),
             "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,

@@ -23,7 +23,7 @@ def write_card(run: Path, command: str) -> Path:
     if cfg.get("penetration_loss"):
         kind += f" (trained with a penetration loss, weight {cfg['penetration_loss']:g})"
     lines = [f"# {kind}: {run.name}", "",
-             f"- data: `{cfg['data']}` (scene index sha1 `{ck['data_hash'][:12]}`), split `{cfg['split']}` "
+             f"- data: `{cfg['data']}` (data sha1 over the index and every scene file `{ck['data_hash'][:12]}`), split `{cfg['split']}` "
              "(trained on its training objects; validation = its seen-category test objects)",
              f"- hand: {cfg['hand']}; text encoder: {ck.get('sentence_encoder', 'minilm')} sentence features",
              f"- schedule: {cfg['epochs']} epochs, batch {cfg['batch']}, {cfg['points']} points, Adam "
