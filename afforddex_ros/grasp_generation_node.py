@@ -65,7 +65,13 @@ class GraspGenerationNode(Node):
         intention = declare(self, "intention_service", "/afforddex/parse_intention", "ParseIntention service")
         affordance = declare(self, "affordance_service", "/afforddex/generate_affordance",
                              "GenerateAffordance service")
-        cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations))
+        use_table = declare(self, "use_table", True,
+                            "Keep the hand above the table top in the optimisation (false: no table term)")
+        table_z = declare(self, "table_height", 0.0, "z of the table top in world_frame (m)", low=-10.0, high=10.0)
+        clearance = declare(self, "table_clearance", cfg.optimize.table_margin,
+                            "How far above the table top the hand's collision spheres stay (m)", low=0.0, high=0.1)
+        cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(
+            cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
         self.planner = GraspPlanner(afm or None, gfm or None, cfg)
         self.lock = threading.Lock()
         self.latest: PointCloud2 | None = None

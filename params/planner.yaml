@@ -16,6 +16,9 @@ grasp_generation:
     gfm_steps: 20
     num_grasps: 8
     optimize_iterations: 200
+    use_table: true
+    table_height: 0.0  # z of the table top in world_frame (the twin's and the demo's world: 0)
+    table_clearance: 0.003
     service_timeout_s: 30.0
     world_frame: world
     service_name: /afforddex/plan_grasp

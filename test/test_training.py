@@ -110,6 +110,30 @@ def test_optimisation_lowers_penetration_and_keeps_the_grasp(tiny):
 
 
 
+def test_the_table_term_lifts_the_hand_above_a_given_table_top(tiny):
+    """A table top 1 cm above the hands' lowest collision sphere: with the term the optimisation lifts every
+    hand clear of it (within 2 mm); without it (table_z None, the node's use_table false) they stay below."""
+    light = HandModel(dataclasses.replace(load_hand_config("leap_right"), surface_points=512))
+    z = load_scene(str(tiny / "scenes" / "cylinder_000_s0.npz"))
+    g = int(z["grasp_group"][0])
+    rows = np.flatnonzero(z["grasp_group"] == g)[:4]
+    pose, q = torch.from_numpy(z["hand_pose"][rows]), torch.from_numpy(z["joints"][rows])
+    pts, aff = torch.from_numpy(z["points"]), torch.from_numpy(z["affordance"][g].astype(np.float32))
+
+    def lowest(r, t, joints) -> torch.Tensor:
+        centres, _ = light.penetration_spheres(light.forward(r, t, joints))
+        return (centres[..., 2] - light.sphere_radius).amin(-1)
+
+    table = float(lowest(pose[:, :3, :3], pose[:, :3, 3], q).min()) + 0.01
+    results = {}
+    for table_z in (table, None):
+        out = optimize_grasps(light, pose[:, :3, :3], pose[:, :3, 3], q, pts, aff,
+                              OptimizeConfig(iterations=200, table_z=table_z))
+        results[table_z] = lowest(out.rotation, out.translation, out.joints)
+    assert bool((results[table] >= table + 0.003 - 0.002).all()), results
+    assert float(results[None].min()) < table - 0.002, results
+
+
 def test_the_evaluator_learns_to_tell_grasp_groups_apart_on_the_tiny_dataset(tiny, tmp_path):
     """Its contrastive loss goes down, batches hold every category, and the trained checkpoint loads."""
     torch.set_num_threads(2)
