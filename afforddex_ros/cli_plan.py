@@ -13,13 +13,14 @@ bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks that print figure
 bench_app.command("stages")(bench_stages)
 
 
-def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int, gfm_steps: int, seed: int):
+def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int, gfm_steps: int, seed: int,
+             table_z: float | None = 0.0):
     import dataclasses
 
     from afforddex_core.planner import GraspPlanner, PlannerConfig
 
     cfg = PlannerConfig(afm_steps=afm_steps, gfm_steps=gfm_steps, seed=seed)
-    cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations))
+    cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations, table_z=table_z))
     return GraspPlanner(afm, gfm, cfg)
 
 
@@ -34,6 +35,8 @@ def plan(
     gfm: Path = typer.Option(None, help="GFM checkpoint (default: the shipped one)"),
     iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
     seed: int = typer.Option(0),
+    table_height: float = typer.Option(0.0, help="z of the table top in the cloud's frame (m): hands stay above it"),
+    no_table: bool = typer.Option(False, "--no-table", help="no table below the object (drops the table term)"),
 ) -> None:
     """Plan grasps for a command on a cloud; print them and draw a PNG."""
     from afforddex_core.perception.cloud_files import read_cloud
@@ -42,7 +45,7 @@ def plan(
 
     try:
         points = read_cloud(cloud)
-        planner = _planner(afm, gfm, iterations, 10, 20, seed)
+        planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_height)
         result = planner.plan(points, command=command, num_grasps=grasps)
     except (PlanningError, ValueError, FileNotFoundError) as err:
         typer.echo(f"error: {err}", err=True)
