@@ -199,22 +199,30 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
     lap("startup")
     say(f"suite up in {report.steps['startup']:.1f} s; replaying the demo bag into cloud_fusion")
 
-    reply = client.call(client.start_capture, Trigger.Request(), cfg.step_s)
-    if not reply.success:
-        raise StepFailed(f"start_capture: {reply.message}")
-    replay = _replay(cfg.out / "demo_bag", env, log)
-    code = replay.wait(cfg.step_s)
-    if code is None:
-        replay.stop()
-        raise StepFailed(f"the replay did not end within {cfg.step_s:.0f} s")
-    if code != 0:
-        raise StepFailed(f"the replay ended with status {code}: {replay.reason}")
     frames = sum(1 for topic, *_ in read_messages(cfg.out / "demo_bag", [Topics.depth]))
-    try:  # every frame and CameraInfo delivered before the capture ends (cloud_fusion reports about 1 Hz)
-        _wait(lambda: client.fusion_received.get("depth", 0) >= frames
-              and client.fusion_received.get("camera_info", 0) >= frames, 10.0, "cloud_fusion to receive every frame")
-    except StepFailed:
-        say(f"cloud_fusion received {client.fusion_received} of {frames} frames; fusing what arrived")
+    for take in (1, 2):  # a capture that lost frames (a slow machine's late discovery) is taken once more
+        before = dict(client.fusion_received)
+        reply = client.call(client.start_capture, Trigger.Request(), cfg.step_s)
+        if not reply.success:
+            raise StepFailed(f"start_capture: {reply.message}")
+        replay = _replay(cfg.out / "demo_bag", env, log)
+        code = replay.wait(cfg.step_s)
+        if code is None:
+            replay.stop()
+            raise StepFailed(f"the replay did not end within {cfg.step_s:.0f} s")
+        if code != 0:
+            raise StepFailed(f"the replay ended with status {code}: {replay.reason}")
+
+        def got(before: dict[str, int] = before) -> dict[str, int]:
+            return {k: v - before.get(k, 0) for k, v in client.fusion_received.items()}
+
+        try:  # every frame and CameraInfo delivered before the capture ends (cloud_fusion reports about 1 Hz)
+            _wait(lambda: got().get("depth", 0) >= frames and got().get("camera_info", 0) >= frames, 10.0,
+                  "cloud_fusion to receive every frame")
+            break
+        except StepFailed:
+            say(f"cloud_fusion received {got()} of {frames} frames; "
+                + ("replaying the bag again" if take == 1 else "fusing what arrived"))
     client.cloud = None
     reply = client.call(client.finish_capture, Trigger.Request(), cfg.step_s)
     if not reply.success:
