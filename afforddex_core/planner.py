@@ -234,6 +234,10 @@ class GraspPlanner:
         lap("rank")
         result.success = True
         result.message = f"{len(result.grasps)} grasps for '{instruction.sentence}'"
+        out_of_reach = sum(g.reachable is False for g in result.grasps)
+        if out_of_reach:
+            result.limitations.append(f"{out_of_reach} of {len(result.grasps)} grasps are out of the arm's reach "
+                                      "(ranked last)")
         return result
 
     def _coarse(self, points, affordance, instruction, count):
@@ -272,7 +276,7 @@ class GraspPlanner:
                      - (0.5 if n_links[i] < cfg.min_contact_links else 0.0) - (1.0 if reachable is False else 0.0))
             grasp = DexGrasp(self.hand.name, r, t, q, self.hand.joint_names)
             out.append(PlannedGrasp(grasp, 0.5 * q, score, float(depth[i]), float(contact[i]), reachable))
-        return sorted(out, key=lambda g: -g.score)
+        return sorted(out, key=lambda g: (g.reachable is False, -g.score))  # out of reach: last, whatever the score
 
     def category_notes(self, instruction: Instruction) -> list[str]:
         from afforddex_core.data.objects.catalog import category_names

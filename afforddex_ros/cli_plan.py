@@ -35,7 +35,7 @@ def plan(
     gfm: Path = typer.Option(None, help="GFM checkpoint (default: the shipped one)"),
     iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
     seed: int = typer.Option(0),
-    table_height: float = typer.Option(0.0, help="z of the table top in the cloud's frame (m): hands stay above it"),
+    table_top_z: float = typer.Option(0.0, help="z of the table top in the cloud's frame (m): hands stay above it"),
     no_table: bool = typer.Option(False, "--no-table", help="no table below the object (drops the table term)"),
 ) -> None:
     """Plan grasps for a command on a cloud; print them and draw a PNG."""
@@ -45,7 +45,7 @@ def plan(
 
     try:
         points = read_cloud(cloud)
-        planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_height)
+        planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z)
         result = planner.plan(points, command=command, num_grasps=grasps)
     except (PlanningError, ValueError, FileNotFoundError) as err:
         typer.echo(f"error: {err}", err=True)

@@ -26,6 +26,9 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
+from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.arm.reachability import ArmReachability
+from afforddex_core.geometry.rotations import rpy_to_matrix, transform
 from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError, PlanResult, Stopwatch
 from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
 from afforddex_ros.instruction_conversions import instruction_from_msg, instruction_to_msg, optional_image
@@ -67,12 +70,23 @@ class GraspGenerationNode(Node):
                              "GenerateAffordance service")
         use_table = declare(self, "use_table", True,
                             "Keep the hand above the table top in the optimisation (false: no table term)")
-        table_z = declare(self, "table_height", 0.0, "z of the table top in world_frame (m)", low=-10.0, high=10.0)
+        table_z = declare(self, "table_top_z", 0.0, "z of the table top in world_frame (m)", low=-10.0, high=10.0)
         clearance = declare(self, "table_clearance", cfg.optimize.table_margin,
                             "How far above the table top the hand's collision spheres stay (m)", low=0.0, high=0.1)
         cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(
             cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
-        self.planner = GraspPlanner(afm or None, gfm or None, cfg)
+        reach = None
+        if declare(self, "check_reachability", True,
+                   "Rank grasps the arm cannot reach (IK of the grasp and pre-grasp poses) last"):
+            base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0],
+                           "Arm base in world_frame: x y z roll pitch yaw (as grasp_dispatch's)")
+            if len(base) != 6:
+                raise ValueError(f"base_pose needs 6 values (x y z roll pitch yaw), got {len(base)}")
+            reach = ArmReachability(ArmModel(base=transform(rpy_to_matrix(base[3:]), base[:3])),
+                                    declare(self, "approach_distance", 0.10,
+                                            "Pre-grasp back-off checked for reachability (m, as grasp_dispatch's)",
+                                            low=0.0, high=0.5))
+        self.planner = GraspPlanner(afm or None, gfm or None, cfg, reachability=reach)
         self.lock = threading.Lock()
         self.latest: PointCloud2 | None = None
         group = ReentrantCallbackGroup()

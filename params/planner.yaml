@@ -17,8 +17,11 @@ grasp_generation:
     num_grasps: 8
     optimize_iterations: 200
     use_table: true
-    table_height: 0.0  # z of the table top in world_frame (the twin's and the demo's world: 0)
+    table_top_z: 0.0  # z of the table top in world_frame (the twin's and the demo's world: 0)
     table_clearance: 0.003
+    check_reachability: true  # IK of each grasp and its pre-grasp; the two below as in grasp_dispatch.yaml
+    base_pose: [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0]
+    approach_distance: 0.10
     service_timeout_s: 30.0
     world_frame: world
     service_name: /afforddex/plan_grasp

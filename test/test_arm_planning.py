@@ -147,3 +147,17 @@ def test_a_measured_start_a_little_past_a_limit_is_planned_from_the_limit():
     start[j] = HAND.lower[j] - 0.2
     with pytest.raises(PlanError, match=r"measured hand state is past its joint limits.*rf_mcp"):
         PLANNER.plan(GraspGoal(palm, hand_q), np.asarray(ARM.home), start)
+
+
+def test_reachability_of_a_grasp_and_its_pre_grasp():
+    """The planner's check: a palm pose the arm reaches (with room to back off) passes; one beyond the arm's
+    reach fails, as does one whose pre-grasp backs off out of reach."""
+    from afforddex_core.arm.reachability import ArmReachability
+
+    reach = ArmReachability(ARM, ik=IK)
+    q = np.array([0.3, 0.6, -1.9, 0.2, 0.9, 1.2])
+    assert reach(ARM.palm_pose(q))
+    far = np.eye(4)
+    far[:3, 3] = (1.5, 0.0, 0.3)
+    assert not reach(far)
+    assert not ArmReachability(ARM, approach_distance=2.0, ik=IK)(ARM.palm_pose(q))

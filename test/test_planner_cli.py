@@ -58,3 +58,21 @@ def test_planner_input_checks(planner):
         planner.plan(mug_cloud(4096, 0))
     with pytest.raises(PlanningError, match="num_grasps"):
         planner.plan(mug_cloud(4096, 0), command="lift the mug", num_grasps=1000)
+
+
+def test_grasps_the_arm_cannot_reach_are_ranked_last_and_counted(planner):
+    """With a reachability check (the grasp_generation node passes the arm's), grasps that fail it come after
+    every grasp that passes, whatever their other scores, and the result says how many."""
+    cloud = mug_cloud(4096, 0)
+    free = planner.plan(cloud, command="use the mug by its handle", num_grasps=6)
+    assert free.success and all(g.reachable is None for g in free.grasps)
+    left = {round(float(g.grasp.translation[1]), 6) for g in free.grasps if g.grasp.translation[1] > 0}
+    assert 0 < len(left) < 6
+    planner.reachability = lambda pose: pose[1, 3] <= 0  # "the arm reaches only the right half"
+    try:
+        checked = planner.plan(cloud, command="use the mug by its handle", num_grasps=6)
+    finally:
+        planner.reachability = None
+    verdicts = [g.reachable for g in checked.grasps]
+    assert verdicts == sorted(verdicts, reverse=True), verdicts  # every True before every False
+    assert f"{len(left)} of 6 grasps are out of the arm's reach (ranked last)" in checked.limitations
