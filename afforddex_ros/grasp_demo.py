@@ -241,6 +241,7 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
     report.stages = dict(zip(plan.stage_names, plan.stage_seconds, strict=True))
     say(f"instruction: {ins.sentence!r} (category {ins.category}, part {ins.part}, direction "
         f"{ins.direction or '-'}, intention {ins.intention or '-'})")
+    say(f"PlanGrasp: {plan.message}")
     say("planner stages: " + ", ".join(f"{k} {v:.3f} s" for k, v in report.stages.items())
         + f"; PlanGrasp call {report.steps['plan']:.2f} s")
     table = Table(title=f"{len(plan.grasps)} ranked grasps")
