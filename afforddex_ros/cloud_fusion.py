@@ -19,6 +19,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState, PointCloud2
 from std_srvs.srv import Trigger
 
+from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY
 from afforddex_core.geometry.rotations import matrix_to_rpy
 from afforddex_core.perception.frame_collector import FrameCollector, PoseHistory
 from afforddex_core.perception.fusion import FusionConfig, fuse_frames
@@ -56,7 +57,7 @@ class CloudFusion(Node):
                           low=0.0, high=10.0)
         max_wait = declare(self, "max_wait_s", 10.0, "How long a frame waits for its pose and CameraInfo (s)",
                            low=0.0, high=60.0)
-        base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0],
+        base = declare(self, "base_pose", list(DEFAULT_BASE_XYZ_RPY),
                        "world_from_base of the arm: x y z roll pitch yaw (m, rad)")
         mount = declare(self, "camera_mount", [*DEFAULT_CAMERA_MOUNT[:3, 3], *matrix_to_rpy(DEFAULT_CAMERA_MOUNT[:3, :3])],
                         "end_effector_link -> depth optical frame: x y z roll pitch yaw (m, rad)")

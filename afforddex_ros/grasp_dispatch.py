@@ -25,17 +25,16 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY, ArmModel
 from afforddex_core.arm.collision import CollisionWorld, Table
 from afforddex_core.arm.grasp_plan import PHASES, GraspMotion, GraspPlanner, PlanError, PlanOptions
 from afforddex_core.arm.monitor import ExecutionMonitor, MonitorConfig
-from afforddex_core.geometry.rotations import rpy_to_matrix, transform
 from afforddex_core.robots.leap_hand import model_to_driver
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_ros.conversions import s_to_duration, time_to_s
 from afforddex_ros.grasp_msgs import GraspMessageError, goal_from_msg
 from afforddex_ros.node_main import run_node
-from afforddex_ros.params import declare, float_list
+from afforddex_ros.params import declare, declare_pose, float_list
 from afforddex_ros.pointcloud import from_pointcloud2
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -71,7 +70,7 @@ class _Latest:
 class GraspDispatch(Node):
     def __init__(self) -> None:
         super().__init__("grasp_dispatch")
-        base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0], "Arm base in the world: x y z roll pitch yaw")
+        base = declare_pose(self, "base_pose", DEFAULT_BASE_XYZ_RPY, "Arm base in the world: x y z roll pitch yaw")
         self.world_frame = declare(self, "world_frame", "world", "Frame of grasps, clouds and the base pose")
         self.rate = declare(self, "rate_hz", 50.0, "Hand command and monitoring rate (Hz)", low=5.0, high=500.0)
         self.lead_s = declare(self, "start_lead_s", 0.3, "Delay between sending and the motion's start (s)",
@@ -99,7 +98,7 @@ class GraspDispatch(Node):
         hand_state = declare(self, "hand_state_topic", "/leap_hand/joint_states", "LEAP JointState (model convention)")
         cloud = declare(self, "scene_cloud_topic", "/afforddex/scene_cloud", "Scene cloud for collision checks")
         obj = declare(self, "object_pose_topic", "/afforddex/object_pose", "Object pose for judging the lift (twin)")
-        self.arm = ArmModel(base=transform(rpy_to_matrix(base[3:]), base[:3]))
+        self.arm = ArmModel(base=base)
         self.planner = GraspPlanner(self.arm, options=options)
         self.table = Table(top_z=table_z)
         self.lift_default = options.lift_height

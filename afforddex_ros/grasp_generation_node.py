@@ -26,14 +26,13 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
-from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY, ArmModel
 from afforddex_core.arm.reachability import ArmReachability
-from afforddex_core.geometry.rotations import rpy_to_matrix, transform
 from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError, PlanResult, Stopwatch
 from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
 from afforddex_ros.instruction_conversions import instruction_from_msg, instruction_to_msg, optional_image
 from afforddex_ros.node_main import run_node
-from afforddex_ros.params import declare
+from afforddex_ros.params import declare, declare_pose
 from afforddex_ros.planner_msgs import (
     affordance_cloud,
     affordance_from_cloud,
@@ -78,11 +77,9 @@ class GraspGenerationNode(Node):
         reach = None
         if declare(self, "check_reachability", True,
                    "Rank grasps the arm cannot reach (IK of the grasp and pre-grasp poses) last"):
-            base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0],
-                           "Arm base in world_frame: x y z roll pitch yaw (as grasp_dispatch's)")
-            if len(base) != 6:
-                raise ValueError(f"base_pose needs 6 values (x y z roll pitch yaw), got {len(base)}")
-            reach = ArmReachability(ArmModel(base=transform(rpy_to_matrix(base[3:]), base[:3])),
+            base = declare_pose(self, "base_pose", DEFAULT_BASE_XYZ_RPY,
+                                "Arm base in world_frame: x y z roll pitch yaw (as grasp_dispatch's)")
+            reach = ArmReachability(ArmModel(base=base),
                                     declare(self, "approach_distance", 0.10,
                                             "Pre-grasp back-off checked for reachability (m, as grasp_dispatch's)",
                                             low=0.0, high=0.5))

@@ -5,8 +5,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.node import Node
+
+from afforddex_core.geometry.rotations import xyz_rpy_to_matrix
 
 _TYPES = {
     bool: ParameterType.PARAMETER_BOOL,
@@ -66,3 +69,11 @@ def declare(
 
 def float_list(values: Sequence[float]) -> list[float]:
     return [float(v) for v in values]
+
+
+def declare_pose(node: Node, name: str, default: Sequence[float], description: str) -> np.ndarray:
+    """Declare an x y z roll pitch yaw (m, rad) parameter; return it as a (4, 4) transform."""
+    values = declare(node, name, list(default), description)
+    if len(values) != 6:
+        raise ValueError(f"{name} needs 6 values (x y z roll pitch yaw), got {len(values)}")
+    return xyz_rpy_to_matrix(values)

@@ -15,6 +15,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY
 from afforddex_core.robots.description import Pose
 from afforddex_core.robots.gen3_leap import GEN3_LEAP
 from afforddex_core.robots.urdf import to_urdf
@@ -33,7 +34,7 @@ def robot_urdf(base_pose: list[float]) -> str:
 class RobotDescriptionNode(Node):
     def __init__(self) -> None:
         super().__init__("robot_description")
-        base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0],
+        base = declare(self, "base_pose", list(DEFAULT_BASE_XYZ_RPY),
                        "world_from_base of the arm: x y z roll pitch yaw (m, rad)")
         if len(base) != 6 or not np.all(np.isfinite(base)):
             raise ValueError(f"base_pose needs 6 finite values, got {base}")

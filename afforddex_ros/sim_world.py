@@ -22,9 +22,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
-from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY, ArmModel
 from afforddex_core.control.trajectory import PlannedTrajectory, TrajectoryRejected, plan_trajectory
-from afforddex_core.geometry.rotations import rpy_to_matrix, transform
 from afforddex_core.perception.camera import Intrinsics
 from afforddex_core.perception.ros_formats import matrix_to_pose
 from afforddex_core.robots.gen3 import GEN3_HOME
@@ -37,7 +36,7 @@ from afforddex_msgs.srv import LeapEffort, LeapPosition, LeapPosVel, LeapPosVelE
 from afforddex_ros.conversions import time_to_s, trajectory_from_msg
 from afforddex_ros.guard import guarded
 from afforddex_ros.node_main import run_node
-from afforddex_ros.params import declare, float_list
+from afforddex_ros.params import declare, declare_pose, float_list
 
 STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _MAX_CATCH_UP_S = 0.1  # never simulate more than this in one tick (a stalled process resumes, not races)
@@ -47,7 +46,7 @@ class SimWorld(Node):
     def __init__(self) -> None:
         super().__init__("sim_world")
         rate = declare(self, "rate_hz", 100.0, "Control and publish rate (Hz)", low=10.0, high=500.0)
-        base = declare(self, "base_pose", [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0], "Arm base in the world: x y z roll pitch yaw")
+        base = declare_pose(self, "base_pose", DEFAULT_BASE_XYZ_RPY, "Arm base in the world: x y z roll pitch yaw")
         kind = declare(self, "object_kind", "cylinder", "cylinder | box | mug | none")
         size = declare(self, "object_size", [0.04, 0.08], "cylinder/mug: radius, half height; box: half extents (m)")
         xy = declare(self, "object_xy", [0.0, 0.0], "Object position on the table (m)")
@@ -57,7 +56,7 @@ class SimWorld(Node):
                                      low=0.0, high=2000.0)
         depth_rate = declare(self, "depth_rate_hz", 0.0, "Wrist depth frames per second (0 = off)", low=0.0, high=30.0)
         obj = None if kind == "none" else SimObject(kind, tuple(size), tuple(xy), mass=mass)
-        arm = ArmModel(base=transform(rpy_to_matrix(base[3:]), base[:3]))
+        arm = ArmModel(base=base)
         intrinsics = Intrinsics.default() if depth_rate > 0 else None
         self.twin = Twin(TwinScene(obj, arm, wrist_camera=intrinsics), np.asarray(initial, dtype=float))
         self.camera = None

@@ -7,7 +7,7 @@ from functools import cached_property
 
 import numpy as np
 
-from afforddex_core.geometry.rotations import transform
+from afforddex_core.geometry.rotations import xyz_rpy_to_matrix
 from afforddex_core.robots.description import Pose, RobotDescription
 from afforddex_core.robots.gen3 import GEN3, GEN3_6DOF, GEN3_HOME
 from afforddex_core.robots.gen3_leap import DEFAULT_MOUNT, gen3_with_leap
@@ -16,7 +16,9 @@ from afforddex_core.robots.kinematics import link_poses
 from afforddex_core.robots.leap_hand import LEAP_HAND, LEAP_RIGHT
 
 # Where the demo and the twin put the arm base: 55 cm behind the object, on the table top.
-DEFAULT_BASE = transform(np.eye(3), (-0.55, 0.0, 0.0))
+DEFAULT_BASE_XYZ_RPY: tuple[float, ...] = (-0.55, 0.0, 0.0, 0.0, 0.0, 0.0)  # m, rad: the nodes' base_pose
+
+DEFAULT_BASE = xyz_rpy_to_matrix(DEFAULT_BASE_XYZ_RPY)
 
 
 @dataclass(frozen=True)

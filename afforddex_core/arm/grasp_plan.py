@@ -93,6 +93,11 @@ class GraspMotion:
         return "done"
 
 
+def pregrasp_palm(world_from_palm: np.ndarray, approach_distance: float) -> np.ndarray:
+    """The palm backed off along its +z (away from the object) by approach_distance."""
+    return np.asarray(world_from_palm, dtype=float) @ transform(np.eye(3), (0.0, 0.0, approach_distance))
+
+
 def squeeze_target(grasp: np.ndarray, pre: np.ndarray, amount: float, mask: np.ndarray, group) -> np.ndarray:
     """The grasp joints moved `amount` further in the direction each joint closed from the pre-shape
     (joints that hardly moved, and those outside `mask`, stay)."""
@@ -118,7 +123,7 @@ class GraspPlanner:
                                             "pre-grasp")
         squeeze_hand = squeeze_target(grasp_hand, pre_hand, o.squeeze, self._flexion, self.arm.hand)
         palm = np.asarray(goal.world_from_palm, dtype=float)
-        pre_palm = palm @ transform(np.eye(3), (0.0, 0.0, o.approach_distance))
+        pre_palm = pregrasp_palm(palm, o.approach_distance)
         q_pre = self._solve(pre_palm, arm_q, "approach", "the pre-grasp pose")
         to_pre = self._approach(np.r_[arm_q, hand_q], pre_palm, q_pre, pre_hand, world)
         q_pre = to_pre[-1][: len(self.arm.arm)]

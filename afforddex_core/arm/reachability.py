@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from afforddex_core.arm.arm_model import ArmModel
+from afforddex_core.arm.grasp_plan import pregrasp_palm
 from afforddex_core.arm.ik import GraspIk
-from afforddex_core.geometry.rotations import transform
 
 
 @dataclass
@@ -26,5 +26,5 @@ class ArmReachability:
     def __call__(self, world_from_palm: np.ndarray) -> bool:
         """True when IK reaches the pre-grasp pose from home and the grasp pose from there."""
         palm = np.asarray(world_from_palm, dtype=float)
-        pre = self.ik.solve(palm @ transform(np.eye(3), (0.0, 0.0, self.approach_distance)))
+        pre = self.ik.solve(pregrasp_palm(palm, self.approach_distance))
         return bool(pre.solved and self.ik.solve(palm, pre.q).solved)

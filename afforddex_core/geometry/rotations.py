@@ -81,3 +81,8 @@ def transform(rotation: np.ndarray, translation) -> np.ndarray:
     t[:3, :3] = rotation
     t[:3, 3] = translation
     return t
+
+
+def xyz_rpy_to_matrix(values) -> np.ndarray:
+    """(4, 4) from x y z roll pitch yaw (m, rad), the nodes' pose parameters."""
+    return transform(rpy_to_matrix(values[3:]), values[:3])
