@@ -22,6 +22,7 @@ import fpsample
 import numpy as np
 import torch
 
+from afforddex_core.grasp.adam_steps import AdamSteps
 from afforddex_core.geometry.torch_rotations import matrix_to_rot6d, rot6d_to_matrix
 from afforddex_core.hand.model import HandModel, HandPose
 
@@ -93,13 +94,16 @@ class _NearCloud:
             self.candidates = self.hand.nearest_shapes(pose, self.points, self.cfg.shape_candidates)
 
     def penetration(self, pose: HandPose) -> torch.Tensor:
-        return torch.relu(-self.hand.signed_distance_near(pose, self.points, self.candidates))
+        return self.hand.penetration_near(pose, self.points, self.candidates)
 
     def area_distance(self, contacts: torch.Tensor) -> torch.Tensor:
         """(B, K) distance of each contact candidate (B, K, 3) to the affordance area (+inf when empty)."""
         if self.area.shape[0] == 0:
             return torch.full(contacts.shape[:-1], float("inf"), dtype=contacts.dtype, device=contacts.device)
-        return (contacts[:, :, None] - self.area_near).norm(dim=-1).min(dim=-1).values
+        with torch.no_grad():  # the nearest of the candidate's area points; the gradient flows through it alone
+            pick = (contacts[:, :, None] - self.area_near).norm(dim=-1).argmin(dim=-1)
+        nearest = torch.gather(self.area_near, 2, pick[:, :, None, None].expand(-1, -1, 1, 3))[:, :, 0]
+        return (contacts - nearest).norm(dim=-1)
 
 
 @dataclass
@@ -158,17 +162,14 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
     r6 = matrix_to_rot6d(rotation.to(dt)).clone().requires_grad_(True)
     t = translation.to(dt).clone().requires_grad_(True)
     q = joints.to(dt).clone().requires_grad_(True)
-    optim = torch.optim.Adam([{"params": [t], "lr": cfg.lr_translation}, {"params": [r6], "lr": cfg.lr_rotation},
-                              {"params": [q], "lr": cfg.lr_joints}], fused=True)
+    adam = AdamSteps([t, r6, q], [cfg.lr_translation, cfg.lr_rotation, cfg.lr_joints])
     near = _NearCloud(hand, cloud, area, cfg)
     for i in range(cfg.iterations):
         pose = hand.forward_unchecked(rot6d_to_matrix(r6), t, q)  # checked by the first forward above
         if i % cfg.refresh_every == 0:
             near.refresh(pose)
         terms = loss_terms(hand, pose, near, coarse, cfg)
-        optim.zero_grad(set_to_none=True)
-        terms["total"].sum().backward()
-        optim.step()
+        adam.step(torch.autograd.grad(terms["total"].sum(), [t, r6, q]))
     with torch.no_grad():
         q_final = torch.maximum(torch.minimum(q, hand.upper), hand.lower)
         rot = rot6d_to_matrix(r6)

@@ -19,9 +19,10 @@ import torch
 import trimesh
 
 from afforddex_core.geometry.torch_rotations import rot6d_to_matrix
+from afforddex_core.hand.active_backward import NearPenetration, SphereOverlap, pair_signed_distance
 from afforddex_core.hand.config import HandConfig, HandConfigError, load_hand_config
 from afforddex_core.hand.link_geometry import LinkShape, from_description, from_mjcf_file, from_urdf_file
-from afforddex_core.hand.primitive_sdf import box_sdf, capsule_sdf, cylinder_sdf, primitive_sdf, sphere_sdf
+from afforddex_core.hand.primitive_sdf import primitive_sdf
 from afforddex_core.hand.self_collision import inscribed_spheres, sphere_pair_mask
 from afforddex_core.hand.surface import sample_link_surfaces
 from afforddex_core.robots.mjcf import to_mjcf
@@ -196,6 +197,7 @@ class HandModel:
         self.sphere_radius = self._tensor([s[4] for s in spheres])
         mask = sphere_pair_mask([s[0] for s in spheres], excluded)
         self.sphere_pairs = torch.as_tensor(np.argwhere(mask).T, device=self.device)  # (2, K)
+        self._pair_reach = self.sphere_radius[self.sphere_pairs[0]] + self.sphere_radius[self.sphere_pairs[1]]
 
     def _build_sdf_tables(self) -> None:
         self.shape_link = torch.tensor([self.link_names.index(s.link) for s in self.shapes], device=self.device)
@@ -305,10 +307,7 @@ class HandModel:
         sphere centres when already at hand (body_points)."""
         if centres is None:
             centres, _ = self.penetration_spheres(pose)
-        radii = self.sphere_radius
-        i, j = self.sphere_pairs
-        d = (centres[:, i] - centres[:, j]).norm(dim=-1)
-        return torch.relu(radii[i] + radii[j] - d).sum(-1)
+        return SphereOverlap.apply(centres, self._pair_reach, *self.sphere_pairs)
 
     def joint_limit_penalty(self, joints: torch.Tensor) -> torch.Tensor:
         """(B,) sum of how far (rad) each joint lies outside its limits."""
@@ -359,32 +358,38 @@ class HandModel:
             shapes = bound.topk(min(k, bound.shape[-1]), dim=-1, largest=False).indices
             return ShapeCandidates(shapes, self.shape_kind[shapes], self.shape_size[shapes])
 
-    def signed_distance_near(self, pose: HandPose, points: torch.Tensor, cand: ShapeCandidates) -> torch.Tensor:
-        """Exact signed distance (B, N) of points (B, N, 3) to the hand, against only each point's candidate
-        shapes (nearest_shapes, refreshed as the hand moves): the true value wherever a candidate is the
-        nearest shape, an upper bound elsewhere. Every kind's formula runs on every pair and the pair's
-        own kind is picked: no data-dependent indexing, so the backward pass stays cheap. For optimisation."""
-        b, n, k = cand.shapes.shape
-        if points.shape != (b, n, 3) or pose.batch != b:
-            raise ValueError(f"points must be (B={pose.batch}, N={n}, 3), got {tuple(points.shape)}")
-        # world -> shape frame per shape (B, G, 3, 4), once; then one gather per (point, candidate)
-        link = pose.links[:, self.shape_link]  # (B, G, 4, 4)
+    def _shape_table(self, pose: HandPose) -> torch.Tensor:
+        """World-to-shape transforms of every shape of every pose, flattened to rows (B G, 12)."""
+        link = pose.links.index_select(1, self.shape_link)  # (B, G, 4, 4)
         rot_t = link[..., :3, :3].transpose(-1, -2)
         to_link = torch.cat([rot_t, -(rot_t @ link[..., :3, 3:])], dim=-1)  # (B, G, 3, 4)
         inv = self.shape_inv_pose[None]
-        to_shape = torch.cat([inv[..., :3, :3] @ to_link[..., :3], inv[..., :3, :3] @ to_link[..., 3:]
-                              + inv[..., :3, 3:]], dim=-1).reshape(b, -1, 12)
-        m = torch.gather(to_shape, 1, cand.shapes.reshape(b, -1, 1).expand(-1, -1, 12)).reshape(b, n, k, 3, 4)
-        local = (m[..., :3] * points.to(self.dtype)[:, :, None, None, :]).sum(-1) + m[..., 3]
-        size = cand.size
-        per_kind = {"box": lambda: box_sdf(local, size),
-                    "capsule": lambda: capsule_sdf(local, size[..., 0], size[..., 1]),
-                    "cylinder": lambda: cylinder_sdf(local, size[..., 0], size[..., 1]),
-                    "sphere": lambda: sphere_sdf(local, size[..., 0])}
-        out = torch.full((b, n, k), float("inf"), dtype=self.dtype, device=self.device)
-        for i, kind in enumerate(self.shape_kinds):
-            out = torch.where(cand.kind == i, per_kind[kind](), out)
-        return out.min(dim=-1).values
+        return torch.cat([inv[..., :3, :3] @ to_link[..., :3], inv[..., :3, :3] @ to_link[..., 3:]
+                          + inv[..., :3, 3:]], dim=-1).reshape(-1, 12)
+
+    def _candidate_rows(self, pose: HandPose, points: torch.Tensor, cand: ShapeCandidates) -> torch.Tensor:
+        b, n, _ = cand.shapes.shape
+        if points.shape != (b, n, 3) or pose.batch != b:
+            raise ValueError(f"points must be (B={pose.batch}, N={n}, 3), got {tuple(points.shape)}")
+        # rows of the flattened table: index_select copies whole rows and backpropagates cheaply
+        return cand.shapes + torch.arange(b, device=self.device)[:, None, None] * len(self.shapes)
+
+    def signed_distance_near(self, pose: HandPose, points: torch.Tensor, cand: ShapeCandidates) -> torch.Tensor:
+        """Exact signed distance (B, N) of points (B, N, 3) to the hand, against only each point's candidate
+        shapes (nearest_shapes, refreshed as the hand moves): the true value wherever a candidate is the
+        nearest shape, an upper bound elsewhere."""
+        rows = self._candidate_rows(pose, points, cand)
+        b, n, k = rows.shape
+        m = self._shape_table(pose).index_select(0, rows.reshape(-1)).view(b, n, k, 3, 4)
+        return pair_signed_distance(m, points.to(self.dtype)[:, :, None], cand.kind, cand.size,
+                                    self.shape_kinds).min(dim=-1).values
+
+    def penetration_near(self, pose: HandPose, points: torch.Tensor, cand: ShapeCandidates) -> torch.Tensor:
+        """relu(-signed_distance_near): how deep (B, N) each point lies inside the hand, by the same values;
+        its backward pass visits only the points inside (active_backward.NearPenetration). For optimisation."""
+        rows = self._candidate_rows(pose, points, cand)
+        return NearPenetration.apply(self._shape_table(pose), points.to(self.dtype), rows, cand.kind, cand.size,
+                                     self.shape_kinds)
 
     def distance_to_sdf(self, pose: HandPose, sdf) -> torch.Tensor:
         """(B, P) signed distance of each hand surface point to the object of an SdfGrid (negative = inside it)."""
