@@ -22,8 +22,8 @@ import fpsample
 import numpy as np
 import torch
 
-from afforddex_core.grasp.adam_steps import AdamSteps
 from afforddex_core.geometry.torch_rotations import matrix_to_rot6d, rot6d_to_matrix
+from afforddex_core.grasp.adam_steps import AdamSteps
 from afforddex_core.hand.model import HandModel, HandPose
 
 
@@ -132,7 +132,7 @@ def loss_terms(hand: HandModel, pose: HandPose, near: _NearCloud, coarse: _Coars
         "aff_finger": ((tips - coarse.tips).norm(dim=-1) * coarse.tip_near).sum(-1),
         "pen": near.penetration(pose).sum(-1),
         "spen": hand.self_penetration(pose, spheres),
-        "joint": hand.joint_limit_penalty(pose.joints),
+        "joint": hand.joint_limit_penalty_unchecked(pose.joints),
     }
     if cfg.table_z is not None:
         bottom = spheres[..., 2] - hand.sphere_radius

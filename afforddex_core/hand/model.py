@@ -22,6 +22,7 @@ from afforddex_core.geometry.torch_rotations import rot6d_to_matrix
 from afforddex_core.hand.active_backward import NearPenetration, SphereOverlap, pair_signed_distance
 from afforddex_core.hand.config import HandConfig, HandConfigError, load_hand_config
 from afforddex_core.hand.link_geometry import LinkShape, from_description, from_mjcf_file, from_urdf_file
+from afforddex_core.hand.link_points import LinkPoints
 from afforddex_core.hand.primitive_sdf import primitive_sdf
 from afforddex_core.hand.self_collision import inscribed_spheres, sphere_pair_mask
 from afforddex_core.hand.surface import sample_link_surfaces
@@ -298,7 +299,8 @@ class HandModel:
     def body_points(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(contact candidates (B, K, 3), fingertips (B, F, 3), sphere centres (B, S, 3)) by one gather: what
         the grasp optimisation reads at every step."""
-        out = self._apply(pose.links, self._body_link, self._body_local)
+        b, n_links = pose.links.shape[:2]
+        out = LinkPoints.apply(pose.links[:, :, :3, :].reshape(b, n_links, 12), self._body_link, self._body_local)
         k, f = self.contact_local.shape[0], self.tip_local.shape[0]
         return out[:, :k], out[:, k:k + f], out[:, k + f:]
 
@@ -311,7 +313,10 @@ class HandModel:
 
     def joint_limit_penalty(self, joints: torch.Tensor) -> torch.Tensor:
         """(B,) sum of how far (rad) each joint lies outside its limits."""
-        q = self._check(joints, f"joints of {self.name}", (self.n_dofs,))
+        return self.joint_limit_penalty_unchecked(self._check(joints, f"joints of {self.name}", (self.n_dofs,)))
+
+    def joint_limit_penalty_unchecked(self, q: torch.Tensor) -> torch.Tensor:
+        """joint_limit_penalty() without its input checks, for inner loops (a pose's own joints)."""
         return (torch.relu(q - self.upper) + torch.relu(self.lower - q)).sum(-1)
 
     # ----- distances to objects -----

@@ -1,5 +1,6 @@
 """The optimisation's fast paths give plain autograd's values and gradients to the last bit: the
-penetration terms whose backward visits only penetrating pairs, and Adam by the fused kernel directly."""
+penetration terms whose backward visits only penetrating pairs, the points on the links with their
+backward written out, and Adam by the fused kernel directly."""
 
 from __future__ import annotations
 
@@ -45,7 +46,7 @@ def test_near_penetration_matches_plain_autograd_bit_for_bit(hand):
     inside = int((plain > 0).sum())
     assert 0 < inside < plain.numel()  # both kinds of points are there
     assert torch.equal(plain, fast)
-    for a, b in zip(plain_g, fast_g):
+    for a, b in zip(plain_g, fast_g, strict=False):
         assert torch.equal(a, b)
 
 
@@ -82,10 +83,10 @@ def test_adam_steps_match_torch_adam_fused_bit_for_bit():
     target = [torch.randn(x.shape, generator=g) for x in start]
 
     def loss(params):
-        return sum(((p - t) ** 2 * (1 + p.abs())).sum() for p, t in zip(params, target))
+        return sum(((p - t) ** 2 * (1 + p.abs())).sum() for p, t in zip(params, target, strict=False))
 
     ref = [x.clone().requires_grad_(True) for x in start]
-    opt = torch.optim.Adam([{"params": [p], "lr": lr} for p, lr in zip(ref, lrs)], fused=True)
+    opt = torch.optim.Adam([{"params": [p], "lr": lr} for p, lr in zip(ref, lrs, strict=False)], fused=True)
     ours = [x.clone().requires_grad_(True) for x in start]
     steps = AdamSteps(ours, lrs)
     for _ in range(30):
@@ -95,9 +96,24 @@ def test_adam_steps_match_torch_adam_fused_bit_for_bit():
         # a transposed gradient, as pytorch-kinematics' backward gives the joints
         grads = torch.autograd.grad(loss(ours), ours)
         steps.step([grads[0], grads[1], grads[2].T.contiguous().T])
-    for a, b in zip(ref, ours):
+    for a, b in zip(ref, ours, strict=False):
         assert torch.equal(a, b)
     with pytest.raises(ValueError, match="2 gradients for 3 tensors"):
         steps.step(grads[:2])
     with pytest.raises(ValueError, match="3 tensors but 2 step sizes"):
         AdamSteps(ours, lrs[:2])
+
+
+def test_body_points_gradient_matches_plain_autograd_bit_for_bit(hand):
+    r6, t, q = _poses(hand, 5, 8)
+    with torch.no_grad():
+        links = hand.forward(r6, t, q).links
+    a, b = links.clone().requires_grad_(True), links.clone().requires_grad_(True)
+    from afforddex_core.hand.model import HandPose
+
+    plain = HandModel._apply(a, hand._body_link, hand._body_local)
+    fast = torch.cat(hand.body_points(HandPose(root=a[:, 0], links=b, joints=q)), dim=1)
+    weights = torch.randn(plain.shape, generator=torch.Generator().manual_seed(9))
+    (plain * weights).sum().backward()
+    (fast * weights).sum().backward()
+    assert torch.equal(plain, fast) and torch.equal(a.grad, b.grad)
