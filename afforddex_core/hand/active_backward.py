@@ -3,9 +3,11 @@
 The optimisation's penetration terms are sums of relu(depth) over many pairs (object point x candidate
 hand shape; sphere x sphere), and at any step only some of the pairs overlap: every other pair has a
 gradient of exactly zero. These autograd functions evaluate every pair without a graph and, in the
-backward pass, rebuild the graph for the overlapping pairs alone, with the very operations of the
-forward pass: the gradient is the one plain autograd gives, to the last bit, for a fraction of the
-operations (a zero added to a float sum changes nothing, and the pairs are visited in the same order).
+backward pass, visit the overlapping pairs alone: where the gradient is short (a point inside a box, two
+overlapping spheres) it is written out with autograd's own products, else the graph is rebuilt for those
+pairs with the forward's very operations. The gradient is the one plain autograd gives, to the last bit,
+for a fraction of the operations (a zero added to a float sum changes nothing, and the pairs are visited
+in the same order).
 """
 
 from __future__ import annotations
