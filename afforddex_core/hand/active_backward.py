@@ -19,12 +19,17 @@ import torch
 from afforddex_core.hand.primitive_sdf import box_sdf, capsule_sdf, cylinder_sdf, sphere_sdf
 
 
+def shape_local(m: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
+    """Points (..., 3) in the frames of world-to-shape transforms m (..., 3, 4)."""
+    return (m[..., :3] * points[..., None, :]).sum(-1) + m[..., 3]
+
+
 def pair_signed_distance(m: torch.Tensor, points: torch.Tensor, kind: torch.Tensor, size: torch.Tensor,
                          kinds: Sequence[str]) -> torch.Tensor:
     """Signed distance (...) of points (..., 3) to shapes whose world-to-shape transforms are m (..., 3, 4),
     kinds (...) indices into `kinds`, sizes (..., 3) zero padded. Every kind present runs on every pair
     and each pair takes its own kind's value."""
-    local = (m[..., :3] * points[..., None, :]).sum(-1) + m[..., 3]
+    local = shape_local(m, points)
     formulas = {"box": lambda: box_sdf(local, size),
                 "capsule": lambda: capsule_sdf(local, size[..., 0], size[..., 1]),
                 "cylinder": lambda: cylinder_sdf(local, size[..., 0], size[..., 1]),
@@ -41,7 +46,7 @@ def _box_inside_grad(m: torch.Tensor, points: torch.Tensor, half: torch.Tensor, 
     """Gradient (M, 12) of g * box_sdf by the transform m (M, 3, 4) for points (M, 3) inside their boxes: there
     the distance is the largest of |x| - half, x = m [p, 1], so only that axis' row of m moves it. The
     products in autograd's order (g sign(x_a), then by [p, 1]), so that the values match it bit for bit."""
-    local = (m[..., :3] * points[:, None, :]).sum(-1) + m[..., 3]
+    local = shape_local(m, points)
     axis = (local.abs() - half).argmax(dim=-1)
     gx = torch.zeros_like(local).scatter_(1, axis[:, None], g[:, None] * local.gather(1, axis[:, None]).sgn())
     return torch.cat([gx[:, :, None] * points[:, None, :], gx[:, :, None]], dim=-1).reshape(-1, 12)

@@ -203,6 +203,7 @@ class HandModel:
     def _build_sdf_tables(self) -> None:
         self.shape_link = torch.tensor([self.link_names.index(s.link) for s in self.shapes], device=self.device)
         self.shape_inv_pose = self._tensor(np.stack([np.linalg.inv(s.pose) for s in self.shapes]))
+        self._shape_pose = torch.linalg.inv(self.shape_inv_pose)  # each shape in its link frame, read at every refresh
         self.shape_radius = self._tensor([_bounding_radius(s.kind, s.size) for s in self.shapes])
         sizes = np.zeros((len(self.shapes), 3))
         for i, s in enumerate(self.shapes):
@@ -335,7 +336,7 @@ class HandModel:
             raise ValueError("object points contain NaN or inf")
         pts = points.to(device=self.device, dtype=self.dtype)
         pts = pts.expand(pose.batch, -1, -1) if pts.dim() == 2 else pts
-        shape_world = pose.links[:, self.shape_link] @ torch.linalg.inv(self.shape_inv_pose)[None]  # (B, G, 4, 4)
+        shape_world = pose.links[:, self.shape_link] @ self._shape_pose[None]  # (B, G, 4, 4)
         centres = shape_world[..., :3, 3]
         bound = torch.cdist(centres, pts) - self.shape_radius[None, :, None]  # (B, G, N)
         near = bound < exact_within
@@ -358,7 +359,7 @@ class HandModel:
         """The k hand shapes whose bounding spheres lie nearest each point (B, N, 3), with their kinds and
         sizes gathered once (for signed_distance_near)."""
         with torch.no_grad():
-            centres = (pose.links[:, self.shape_link] @ torch.linalg.inv(self.shape_inv_pose)[None])[..., :3, 3]
+            centres = (pose.links[:, self.shape_link] @ self._shape_pose[None])[..., :3, 3]
             bound = torch.cdist(points.to(self.dtype), centres) - self.shape_radius  # (B, N, G)
             shapes = bound.topk(min(k, bound.shape[-1]), dim=-1, largest=False).indices
             return ShapeCandidates(shapes, self.shape_kind[shapes], self.shape_size[shapes])
