@@ -20,8 +20,9 @@ def generate_launch_description() -> LaunchDescription:
     use_mock = LaunchConfiguration("use_mock_hardware")
     use_twin = LaunchConfiguration("use_twin")
     rviz = LaunchConfiguration("rviz")
-    with open(os.path.join(params, "grasp_dispatch.yaml")) as f:  # the arm's base pose, as the dispatcher has it
-        base = yaml.safe_load(f)["grasp_dispatch"]["ros__parameters"]["base_pose"]
+    robot = os.path.join(params, "robot.yaml")  # where the arm and the table stand: first for every node
+    with open(robot) as f:  # robot_state_publisher's URDF needs the base pose at launch
+        base = yaml.safe_load(f)["/**"]["ros__parameters"]["base_pose"]
     from afforddex_ros.robot_description_node import robot_urdf
 
     mock_only = IfCondition(PythonExpression(["'", use_mock, "' == 'true' and '", use_twin, "' != 'true'"]))
@@ -43,19 +44,20 @@ def generate_launch_description() -> LaunchDescription:
         Node(package="afforddex", executable="mock_leap_driver", name="mock_leap_driver",
              parameters=[os.path.join(params, "mock_hardware.yaml")], output="screen", condition=mock_only),
         Node(package="afforddex", executable="sim_world", name="sim_world",
-             parameters=[LaunchConfiguration("twin_params")], output="screen", condition=IfCondition(use_twin)),
+             parameters=[robot, LaunchConfiguration("twin_params")], output="screen", condition=IfCondition(use_twin)),
         Node(package="afforddex", executable="intention", name="intention", output="screen",
              parameters=[os.path.join(params, "intention.yaml"),
                          {"backend": LaunchConfiguration("intention_backend")}]),
         Node(package="afforddex", executable="affordance", name="affordance", output="screen",
              parameters=[os.path.join(params, "planner.yaml")]),
         Node(package="afforddex", executable="grasp_generation", name="grasp_generation", output="screen",
-             parameters=[os.path.join(params, "planner.yaml")]),
+             parameters=[robot, os.path.join(params, "planner.yaml")]),
         Node(package="afforddex", executable="grasp_dispatch", name="grasp_dispatch", output="screen",
-             parameters=[os.path.join(params, "grasp_dispatch.yaml")]),
-        Node(package="afforddex", executable="cloud_fusion", name="cloud_fusion", output="screen"),
+             parameters=[robot, os.path.join(params, "grasp_dispatch.yaml")]),
+        Node(package="afforddex", executable="cloud_fusion", name="cloud_fusion", output="screen",
+             parameters=[robot]),
         Node(package="afforddex", executable="robot_description", name="robot_description", output="screen",
-             parameters=[{"base_pose": base}]),
+             parameters=[robot]),
         Node(package="robot_state_publisher", executable="robot_state_publisher", name="robot_state_publisher",
              output="screen", parameters=[{"robot_description": robot_urdf(base)}],
              remappings=[("joint_states", "/afforddex/robot_joint_states")]),

@@ -1,4 +1,5 @@
 # Pip-route launch description of the suite: `afforddex launch launch/afforddex.yaml [hardware:=twin]`.
+# params/robot.yaml (where the arm and the table stand) comes first for every node that reads it.
 # hardware: mock (the simple mock drivers) | twin (the MuJoCo twin behind the same interfaces)
 #           | real (no drivers: the Kinova and LEAP nodes run elsewhere, see params/real_hardware.yaml)
 arguments: {hardware: mock}
@@ -13,7 +14,7 @@ nodes:
     when: {hardware: mock}
   - name: sim_world
     executable: sim_world
-    parameters: ../params/twin.yaml
+    parameters: [../params/robot.yaml, ../params/twin.yaml]
     when: {hardware: twin}
   - name: intention
     executable: intention
@@ -23,7 +24,7 @@ nodes:
     parameters: ../params/planner.yaml
   - name: grasp_generation
     executable: grasp_generation
-    parameters: ../params/planner.yaml
+    parameters: [../params/robot.yaml, ../params/planner.yaml]
   - name: grasp_dispatch
     executable: grasp_dispatch
-    parameters: ../params/grasp_dispatch.yaml
+    parameters: [../params/robot.yaml, ../params/grasp_dispatch.yaml]

@@ -1,5 +1,6 @@
 # Parameters of the affordance (AFM) and grasp_generation (GFM + optimisation) nodes.
-# Empty checkpoint paths load the shipped LEAP Hand / Open Set A models.
+# Empty checkpoint paths load the shipped LEAP Hand / Open Set A models. base_pose, table_top_z and
+# approach_distance: params/robot.yaml.
 affordance:
   ros__parameters:
     afm_checkpoint: ""
@@ -17,11 +18,8 @@ grasp_generation:
     num_grasps: 8
     optimize_iterations: 200
     use_table: true
-    table_top_z: 0.0  # z of the table top in world_frame (the twin's and the demo's world: 0)
     table_clearance: 0.003
-    check_reachability: true  # IK of each grasp and its pre-grasp; the two below as in grasp_dispatch.yaml
-    base_pose: [-0.55, 0.0, 0.0, 0.0, 0.0, 0.0]
-    approach_distance: 0.10
+    check_reachability: true  # IK of each grasp and its pre-grasp (base_pose, approach_distance: robot.yaml)
     service_timeout_s: 30.0
     world_frame: world
     service_name: /afforddex/plan_grasp

@@ -127,3 +127,29 @@ def test_cli_reports_a_bad_launch_file(tmp_path: Path):
     res = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "launch", str(bad)], capture_output=True,
                          text=True, timeout=60)
     assert res.returncode == 2 and "not valid YAML" in res.stderr
+
+
+ROBOT_KEYS = ("base_pose", "table_top_z", "approach_distance")  # where the arm and the table stand
+READS_ROBOT = {"sim_world", "cloud_fusion", "grasp_generation", "grasp_dispatch", "robot_description"}
+
+
+def test_robot_placement_has_one_source_given_first_to_every_node_that_reads_it():
+    import yaml
+
+    root = PARAMS.parents[1]
+    robot = (root / "params" / "robot.yaml").resolve()
+    assert set(yaml.safe_load(robot.read_text())["/**"]["ros__parameters"]) == set(ROBOT_KEYS)
+    for other in sorted((root / "params").glob("*.yaml")):
+        if other.name != "robot.yaml":
+            for node in (yaml.safe_load(other.read_text()) or {}).values():
+                assert not set(ROBOT_KEYS) & set(node.get("ros__parameters", {})), f"{other.name} sets a robot key"
+    for name, args in (("afforddex.yaml", {"hardware": "mock"}), ("afforddex.yaml", {"hardware": "twin"}),
+                       ("demo.yaml", {})):
+        desc = load_launch_file(root / "launch" / name, args)
+        for node in desc.nodes:
+            if node.executable in READS_ROBOT:
+                assert node.parameter_files[:1] == (robot,), f"{name}: {node.name} lacks robot.yaml first"
+    text = (root / "launch" / "afforddex.launch.py").read_text()
+    for executable in READS_ROBOT:  # the ROS 2 launch file: each of these nodes has `robot` first
+        block = text.split(f'executable="{executable}"', 1)[1].split("Node(", 1)[0]
+        assert "parameters=[robot" in block, executable

@@ -57,3 +57,20 @@ def test_out_of_range_values_stop_the_node_with_a_clear_error(launch, node, name
     assert lp.proc.wait(timeout=30) != 0
     out = lp.output()
     assert "fatal:" in out and name in out and "died unexpectedly" in out
+
+
+def test_the_shared_robot_file_reaches_the_nodes_through_its_wildcard(probe, launch, tmp_path):
+    import yaml
+    from rcl_interfaces.srv import GetParameters
+
+    robot = yaml.safe_load((PARAMS.parent / "robot.yaml").read_text())
+    robot["/**"]["ros__parameters"]["base_pose"] = [-0.6, 0.1, 0.0, 0.0, 0.0, 0.5]
+    moved = tmp_path / "robot.yaml"
+    moved.write_text(yaml.safe_dump(robot))
+    entry = driver("grasp_dispatch")
+    entry["parameters"] = [str(moved), str(PARAMS.parent / "grasp_dispatch.yaml")]
+    launch([entry], name="grasp_dispatch")
+    req = GetParameters.Request(names=["base_pose", "approach_distance"])
+    res = probe.call(GetParameters, "/grasp_dispatch/get_parameters", req, timeout=30)
+    assert list(res.values[0].double_array_value) == [-0.6, 0.1, 0.0, 0.0, 0.0, 0.5]
+    assert res.values[1].double_value == pytest.approx(0.10)
