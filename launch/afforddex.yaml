@@ -28,3 +28,9 @@ nodes:
   - name: grasp_dispatch
     executable: grasp_dispatch
     parameters: [../params/robot.yaml, ../params/grasp_dispatch.yaml]
+  - name: cloud_fusion
+    executable: cloud_fusion
+    parameters: ../params/robot.yaml
+  - name: robot_description
+    executable: robot_description
+    parameters: ../params/robot.yaml

@@ -109,11 +109,12 @@ def test_the_shipped_launch_file_parses():
     assert all(n.parameter_files == (PARAMS.resolve(),) for n in desc.nodes)
     suite = load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml")
     assert [n.name for n in suite.nodes] == ["mock_gen3_driver", "mock_leap_driver", "intention", "affordance",
-                                             "grasp_generation", "grasp_dispatch"]
+                                             "grasp_generation", "grasp_dispatch", "cloud_fusion",
+                                             "robot_description"]
     assert suite.nodes[2].parameter_files == ((PARAMS.parent / "intention.yaml").resolve(),)
     twin = load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml", {"hardware": "twin"})
     assert [n.name for n in twin.nodes] == ["sim_world", "intention", "affordance", "grasp_generation",
-                                            "grasp_dispatch"]
+                                            "grasp_dispatch", "cloud_fusion", "robot_description"]
     with pytest.raises(LaunchFileError, match="unknown launch arguments"):
         load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml", {"hardwar": "twin"})
 
@@ -153,3 +154,19 @@ def test_robot_placement_has_one_source_given_first_to_every_node_that_reads_it(
     for executable in READS_ROBOT:  # the ROS 2 launch file: each of these nodes has `robot` first
         block = text.split(f'executable="{executable}"', 1)[1].split("Node(", 1)[0]
         assert "parameters=[robot" in block, executable
+
+
+def test_the_shipped_pip_suite_starts_every_node_and_stops_cleanly(probe, tmp_path):
+    from ros_fixtures import start_launch
+
+    suite = load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml")
+    lp = start_launch(PARAMS.parents[1] / "launch" / "afforddex.yaml", tmp_path / "suite.log")
+    try:
+        names = {n.name for n in suite.nodes}
+        wait_for(lambda: names <= set(probe.node.get_node_names()) or lp.proc.poll() is not None, 120,
+                 "every node of the suite in the ROS graph")
+        assert lp.proc.poll() is None, lp.output()[-4000:]
+        assert names <= set(probe.node.get_node_names()), lp.output()[-4000:]
+    finally:
+        code = lp.stop()
+    assert code == 0, lp.output()[-4000:]
