@@ -7,10 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from afforddex_core.launch import LaunchFileError, load_launch_file
 from afforddex_core.launch.description import parse_launch
-from ros_fixtures import PARAMS, driver, wait_for
+from ros_fixtures import PARAMS, driver, start_launch, wait_for
 
 
 def alive(pid: int) -> bool:
@@ -135,8 +136,6 @@ READS_ROBOT = {"sim_world", "cloud_fusion", "grasp_generation", "grasp_dispatch"
 
 
 def test_robot_placement_has_one_source_given_first_to_every_node_that_reads_it():
-    import yaml
-
     root = PARAMS.parents[1]
     robot = (root / "params" / "robot.yaml").resolve()
     assert set(yaml.safe_load(robot.read_text())["/**"]["ros__parameters"]) == set(ROBOT_KEYS)
@@ -157,8 +156,6 @@ def test_robot_placement_has_one_source_given_first_to_every_node_that_reads_it(
 
 
 def test_the_shipped_pip_suite_starts_every_node_and_stops_cleanly(probe, tmp_path):
-    from ros_fixtures import start_launch
-
     suite = load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml")
     lp = start_launch(PARAMS.parents[1] / "launch" / "afforddex.yaml", tmp_path / "suite.log")
     try:

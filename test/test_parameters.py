@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import pytest
+import yaml
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import DescribeParameters, ListParameters, SetParameters
+from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
 
 from ros_fixtures import PARAMS, driver
 
@@ -60,9 +61,6 @@ def test_out_of_range_values_stop_the_node_with_a_clear_error(launch, node, name
 
 
 def test_the_shared_robot_file_reaches_the_nodes_through_its_wildcard(probe, launch, tmp_path):
-    import yaml
-    from rcl_interfaces.srv import GetParameters
-
     robot = yaml.safe_load((PARAMS.parent / "robot.yaml").read_text())
     robot["/**"]["ros__parameters"]["base_pose"] = [-0.6, 0.1, 0.0, 0.0, 0.0, 0.5]
     moved = tmp_path / "robot.yaml"
