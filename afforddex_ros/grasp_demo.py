@@ -26,7 +26,6 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
-from rclpy.action import ActionClient
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -47,6 +46,7 @@ from afforddex_core.resources import share_path
 from afforddex_core.viewer.plan_file import plan_from_hands, save_plan
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_msgs.srv import PlanGrasp
+from afforddex_ros.action_client import ThreadSafeActionClient
 from afforddex_ros.planner_msgs import affordance_from_cloud
 from afforddex_ros.recorder import TopicRecorder
 from afforddex_ros.ros_env import isolated_ros_env
@@ -105,7 +105,7 @@ class DemoClient(Node):
         self.start_capture = self.create_client(Trigger, "/cloud_fusion/start_capture")
         self.finish_capture = self.create_client(Trigger, "/cloud_fusion/finish_capture")
         self.plan = self.create_client(PlanGrasp, "/afforddex/plan_grasp")
-        self.execute = ActionClient(self, ExecuteGrasp, "/afforddex/execute_grasp")
+        self.execute = ThreadSafeActionClient(self, ExecuteGrasp, "/afforddex/execute_grasp")
 
     def _on_cloud(self, msg: PointCloud2) -> None:
         self.cloud = msg
@@ -192,8 +192,8 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
     for c in (client.start_capture, client.finish_capture, client.plan):
         if not c.wait_for_service(timeout_sec=cfg.startup_s):
             raise StepFailed(f"{c.srv_name} did not come up within {cfg.startup_s:.0f} s (see nodes.log)")
-    if not client.execute.wait_for_server(timeout_sec=cfg.startup_s):
-        raise StepFailed("the ExecuteGrasp action server did not come up")
+    if not client.execute.wait_until_answered(timeout_sec=cfg.startup_s):
+        raise StepFailed("the ExecuteGrasp action server did not come up (or did not answer)")
     _wait(lambda: client.object_pose is not None, cfg.startup_s, "the twin's object pose")
     z0 = client.object_pose.pose.position.z
     lap("startup")

@@ -31,6 +31,7 @@ from afforddex_core.arm.grasp_plan import PHASES, GraspMotion, GraspPlanner, Pla
 from afforddex_core.arm.monitor import ExecutionMonitor, MonitorConfig
 from afforddex_core.robots.leap_hand import model_to_driver
 from afforddex_msgs.action import ExecuteGrasp
+from afforddex_ros.action_client import ThreadSafeActionClient
 from afforddex_ros.conversions import s_to_duration, time_to_s
 from afforddex_ros.grasp_msgs import GraspMessageError, goal_from_msg
 from afforddex_ros.node_main import run_node
@@ -328,12 +329,11 @@ class GraspDispatch(Node):
     def _follow_client(self, name: str):
         try:
             from control_msgs.action import FollowJointTrajectory
-            from rclpy.action import ActionClient
         except ImportError as err:
             raise ValueError("use_follow_joint_trajectory needs control_msgs (ros-jazzy-control-msgs on a ROS "
                              "workstation); it is not importable here") from err
         self._follow_type = FollowJointTrajectory
-        return ActionClient(self, FollowJointTrajectory, name, callback_group=self.group)
+        return ThreadSafeActionClient(self, FollowJointTrajectory, name, callback_group=self.group)
 
     def _publish_arm(self, msg: JointTrajectory) -> None:
         """To the controller's topic, or as a FollowJointTrajectory goal (which preempts the running one)."""

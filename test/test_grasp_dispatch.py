@@ -10,7 +10,6 @@ import time
 
 import numpy as np
 import pytest
-from rclpy.action import ActionClient
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
@@ -20,6 +19,7 @@ from afforddex_core.sim.grasps import CLOSE_TARGET, PRESHAPE, top_grasp_pose
 from afforddex_core.sim.objects import SimObject
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_msgs.msg import TrajectoryControllerStatus
+from afforddex_ros.action_client import ThreadSafeActionClient
 from afforddex_ros.conversions import time_to_s
 from afforddex_ros.grasp_msgs import goal_to_msg
 from ros_fixtures import driver, wait_for
@@ -39,13 +39,12 @@ class GoalRun:
     """Sends one ExecuteGrasp goal from the probe and records feedback and the result."""
 
     def __init__(self, probe, goal: GraspGoal, lift: bool = True) -> None:
-        # one client per probe, as a user keeps one: a fresh client's first request can go out before the
-        # server has matched its reply reader, and Fast DDS then drops the reply
+        # one client per probe, as a user keeps one; before its first goal the server must have answered it once
+        # (see afforddex_ros.action_client)
         self.client = getattr(probe, "execute_grasp_client", None)
         if self.client is None:
-            self.client = probe.execute_grasp_client = ActionClient(probe.node, ExecuteGrasp, ACTION)
-            assert self.client.wait_for_server(timeout_sec=60), "no ExecuteGrasp server"
-            time.sleep(1.0)  # let the remaining endpoints match
+            self.client = probe.execute_grasp_client = ThreadSafeActionClient(probe.node, ExecuteGrasp, ACTION)
+            assert self.client.wait_until_answered(timeout_sec=60), "no ExecuteGrasp server answered"
         assert self.client.wait_for_server(timeout_sec=60), "no ExecuteGrasp server"
         self.feedback: list[tuple[float, str, float]] = []
         self.done = threading.Event()

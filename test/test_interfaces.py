@@ -9,13 +9,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rclpy.action import ActionClient
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image, PointCloud2, PointField
 
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_msgs.msg import DexGrasp, Instruction, TrajectoryControllerStatus
 from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
+from afforddex_ros.action_client import ThreadSafeActionClient
 from ros_fixtures import driver, wait_for
 
 
@@ -76,8 +76,8 @@ def test_plan_grasp(probe, echo):
 
 
 def test_execute_grasp_action(probe, echo):
-    client = ActionClient(probe.node, ExecuteGrasp, "/echo/execute_grasp")
-    assert client.wait_for_server(timeout_sec=10)
+    client = ThreadSafeActionClient(probe.node, ExecuteGrasp, "/echo/execute_grasp")
+    assert client.wait_until_answered(timeout_sec=10)
     feedback = []
     goal = ExecuteGrasp.Goal(grasp=DexGrasp(hand_name="leap_right"), lift=True, lift_height=0.1)
     goal.grasp.wrist_pose.position.x = 0.42

@@ -13,13 +13,13 @@ import pytest
 from fuzz_cases import Case, all_cases
 from openai_server import ChatServer, Scripted
 from rcl_interfaces.msg import Log
-from rclpy.action import ActionClient
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_msgs.msg import TrajectoryControllerStatus
 from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
+from afforddex_ros.action_client import ThreadSafeActionClient
 from ros_fixtures import driver, wait_for
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -104,7 +104,7 @@ class Answers:
         return hits[0] if hits else None
 
 
-def _answer(case: Case, probe, answers: Answers, publishers: dict, action: ActionClient) -> tuple[bool, str]:
+def _answer(case: Case, probe, answers: Answers, publishers: dict, action: ThreadSafeActionClient) -> tuple[bool, str]:
     """(clear, what was answered) for one case."""
     since = time.monotonic()
     if case.via == "service":
@@ -153,11 +153,11 @@ def test_malformed_inputs_crash_nothing_and_get_clear_errors(probe, suite):
         msg_type = type(c.make())
         qos = LATCHED if c.via == "latest_cloud" else 10
         publishers[topic] = probe.node.create_publisher(msg_type, topic, qos)
-    action = ActionClient(probe.node, ExecuteGrasp, "/afforddex/execute_grasp")
+    action = ThreadSafeActionClient(probe.node, ExecuteGrasp, "/afforddex/execute_grasp")
     for srv, kind in SERVICES.items():
         wait_for(lambda s=srv, k=kind: probe.node.create_client(k, s).wait_for_service(timeout_sec=1.0), 240,
                  f"service {srv}")
-    assert action.wait_for_server(timeout_sec=120)
+    assert action.wait_until_answered(timeout_sec=120)
     wait_for(lambda: all(p.get_subscription_count() for p in publishers.values()), 120, "every node's subscriptions")
     started = lp.child_pids()
     assert len(started) == 8, lp.output()[-3000:]
