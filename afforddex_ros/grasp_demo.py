@@ -119,16 +119,19 @@ class DemoClient(Node):
                 self.fusion_received = {kv.key[len("received_"):]: int(kv.value) for kv in status.values
                                         if kv.key.startswith("received_")}
 
-    def call(self, client, request, timeout: float):
+    def call(self, client, request, timeout: float, attempts: int = 1):
+        """The reply within `timeout`. A request that may be repeated is sent up to `attempts` times: Fast DDS
+        drops the reply to a request sent before the server has matched this client's reply reader."""
         if not client.wait_for_service(timeout_sec=timeout):
             raise StepFailed(f"{client.srv_name} is not up")
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _: done.set())
-        if not done.wait(timeout):
+        for _ in range(attempts):
+            done = threading.Event()
+            future = client.call_async(request)
+            future.add_done_callback(lambda _, answered=done: answered.set())
+            if done.wait(timeout / attempts):
+                return future.result()
             client.remove_pending_request(future)
-            raise StepFailed(f"{client.srv_name} gave no reply within {timeout:.0f} s")
-        return future.result()
+        raise StepFailed(f"{client.srv_name} gave no reply within {timeout:.0f} s")
 
     def execute_grasp(self, grasp, timeout: float, on_feedback: Callable[[str, float], None]):
         done = threading.Event()
@@ -202,7 +205,7 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
     frames = sum(1 for topic, *_ in read_messages(cfg.out / "demo_bag", [Topics.depth]))
     for take in (1, 2):  # a capture that lost frames (a slow machine's late discovery) is taken once more
         before = dict(client.fusion_received)
-        reply = client.call(client.start_capture, Trigger.Request(), cfg.step_s)
+        reply = client.call(client.start_capture, Trigger.Request(), cfg.step_s, attempts=3)  # restarts it
         if not reply.success:
             raise StepFailed(f"start_capture: {reply.message}")
         replay = _replay(cfg.out / "demo_bag", env, log)
@@ -224,7 +227,7 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
             say(f"cloud_fusion received {got()} of {frames} frames; "
                 + ("replaying the bag again" if take == 1 else "fusing what arrived"))
     client.cloud = None
-    reply = client.call(client.finish_capture, Trigger.Request(), cfg.step_s)
+    reply = client.call(client.finish_capture, Trigger.Request(), cfg.step_s, attempts=3)  # repeats its answer
     if not reply.success:
         raise StepFailed(f"finish_capture: {reply.message}")
     _wait(lambda: client.cloud is not None, cfg.step_s, "the fused scene cloud")
