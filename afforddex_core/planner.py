@@ -102,6 +102,8 @@ class GraspPlanner:
         self.gfm, self.gfm_meta = load_model(gfm or shipped_dir() / "gfm.pt", self.device)
         if self.afm_meta["kind"] != "afm" or self.gfm_meta["kind"] != "gfm":
             raise ValueError("the afm and gfm checkpoints are swapped or of the wrong kind")
+        if self.afm.cfg.normals:
+            raise ValueError("this AFM was trained with normals (--normals); the planner does not pass normals yet")
         hand_cfg = load_hand_config(self.gfm_meta["train_config"]["hand"])
         self.hand = HandModel(dataclasses.replace(hand_cfg, surface_points=512), device=self.device)
         self.coder = GraspCoder(self.hand.lower, self.hand.upper)

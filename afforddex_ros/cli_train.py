@@ -27,7 +27,7 @@ def _without_nproc(argv: list[str]) -> list[str]:
 def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int, points: int, lr: float,
          lr_min: float, weight_decay: float, seed: int, workers: int, limit: int, device: str, resume: bool,
          nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
-         objective: str = "flow", penetration_loss: float = 0.0) -> None:
+         objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -46,7 +46,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           batch=batch or d["batch"], points=points or d["points"], lr=lr, lr_min=lr_min,
                           weight_decay=weight_decay, seed=seed, workers=workers, limit=limit, device=device,
                           use_affordance=use_affordance, target=target, objective=objective,
-                          penetration_loss=penetration_loss)
+                          penetration_loss=penetration_loss, normals=normals)
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -86,6 +86,8 @@ def train(
                                   "baseline on the same network; samples with DDPM or DDIM)"),
     penetration_loss: float = typer.Option(0.0, min=0.0, help="GFM only: weight of a training penetration loss "
                                            "(the ablation; 0 = none, the paper's choice)"),
+    normals: bool = typer.Option(False, help="AFM only: the cloud's normals as point features (a trial; "
+                                 "the planner does not pass normals yet, see docs/models.md)"),
 ) -> None:
     """Train AFM, GFM or the evaluator on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
@@ -98,4 +100,4 @@ def train(
         raise typer.Exit(2)
     _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
-         objective=objective, penetration_loss=penetration_loss)
+         objective=objective, penetration_loss=penetration_loss, normals=normals)

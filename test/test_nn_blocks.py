@@ -135,3 +135,19 @@ def test_afm_predict_averages_subsets_of_a_large_cloud():
     b = afm.predict(large, text, direction, 2, torch.Generator().manual_seed(4))
     assert a.shape == (2, 300) and torch.equal(a, b) and a.min() >= 0 and a.max() <= 1
     assert not torch.equal(a, afm.predict(large, text, direction, 2, torch.Generator().manual_seed(5)))
+
+
+def test_an_afm_with_normals_uses_them_and_refuses_a_cloud_without():
+    torch.manual_seed(0)
+    afm = AffordanceFlow(AFMConfig(text_dim=8, normals=True, subset_points=64, subsets=2))
+    pts, text, direction = torch.rand(2, 96, 3) * 0.1, torch.randn(2, 8), torch.zeros(2, 6)
+    normals = torch.nn.functional.normalize(torch.randn(2, 96, 3), dim=-1)
+    loss = afm.loss(pts, torch.rand(2, 96), text, direction, normals=normals)
+    assert torch.isfinite(loss)
+    gen = torch.Generator().manual_seed(0)
+    with_up = afm.predict(pts, text, direction, 2, gen, normals=normals)
+    gen = torch.Generator().manual_seed(0)
+    with_down = afm.predict(pts, text, direction, 2, gen, normals=-normals)
+    assert with_up.shape == (2, 96) and not torch.equal(with_up, with_down)  # the normals reach the map
+    with pytest.raises(ValueError, match="trained with normals"):
+        afm.predict(pts, text, direction, 2)

@@ -178,13 +178,16 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
                                 torch.zeros(1, 6), 2, 5, sampler=sampler)
             assert x.shape == (2, 25) and torch.isfinite(x).all()
     afm = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm_part"), split="close_set", epochs=1,
-                      batch=8, points=256, val_items=8, target="part")
+                      batch=8, points=256, val_items=8, target="part", normals=True)  # normals: a trial option
     assert np.isfinite(train(afm, log=lambda _: None)["train_loss"])
+    assert load_model(tmp_path / "afm_part" / "model.pt")[0].cfg.normals
     assert "part map instead of the affordance" in write_card(tmp_path / "afm_part", "afforddex train afm").read_text()
     with pytest.raises(ValueError, match="GFM options"):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
+    with pytest.raises(ValueError, match="normals is an AFM option"):
+        TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
 
 
 def test_validation_items_spread_over_the_whole_validation_set():

@@ -11,7 +11,7 @@ gave Point IoU 0.293 against 0.222 at 1.0 and 0.280 at 0 (the flow's mean path).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import torch
 from torch import nn
@@ -38,6 +38,7 @@ class AFMConfig:
     subset_points: int = 1024
     subsets: int = 4
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
+    normals: bool = False  # the cloud's normals as PointNet++ point features
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -47,7 +48,7 @@ class AffordanceFlow(nn.Module):
     def __init__(self, cfg: AFMConfig = AFMConfig()) -> None:
         super().__init__()
         self.cfg = cfg
-        self.scene = PointNet2Segmenter(cfg.pointnet)
+        self.scene = PointNet2Segmenter(replace(cfg.pointnet, in_features=3) if cfg.normals else cfg.pointnet)
         c = self.scene.out_features
         self.affordance_in = mlp([c + 1 + 3, cfg.dim, cfg.dim])
         self.latents = nn.Parameter(torch.randn(cfg.latents, cfg.dim) * 0.02)
@@ -57,10 +58,14 @@ class AffordanceFlow(nn.Module):
         self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads)
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
 
-    def encode_scene(self, points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def encode_scene(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(local points, scene features) of clouds (B, N, 3) in the world frame."""
         local = points - cloud_origin(points)[:, None]
-        return local, self.scene(local)
+        if not self.cfg.normals:
+            return local, self.scene(local)
+        if normals is None or normals.shape != points.shape:
+            raise ValueError("this AFM was trained with normals (--normals): give one unit normal per point")
+        return local, self.scene(local, normals)
 
     def velocity(self, local: torch.Tensor, scene: torch.Tensor, x_t: torch.Tensor, t: torch.Tensor,
                  text: torch.Tensor, direction: torch.Tensor) -> torch.Tensor:
@@ -73,9 +78,9 @@ class AffordanceFlow(nn.Module):
         return self.head(self.perceiver(latents, features, features)).squeeze(-1)
 
     def loss(self, points: torch.Tensor, affordance: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
-             generator: torch.Generator | None = None) -> torch.Tensor:
+             generator: torch.Generator | None = None, normals: torch.Tensor | None = None) -> torch.Tensor:
         """The flow-matching L2 loss of a batch: points (B, N, 3), affordance (B, N) in [0, 1]."""
-        local, scene = self.encode_scene(points)
+        local, scene = self.encode_scene(points, normals)
         x1 = 2.0 * affordance - 1.0
         x0 = torch.randn(x1.shape, generator=generator, device=x1.device, dtype=x1.dtype)
         t = sample_times(x1.shape[0], x1.device, generator)
@@ -84,13 +89,14 @@ class AffordanceFlow(nn.Module):
 
     @torch.no_grad()
     def sample(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,
-               generator: torch.Generator | None = None, temperature: float | None = None) -> torch.Tensor:
+               generator: torch.Generator | None = None, temperature: float | None = None,
+               normals: torch.Tensor | None = None) -> torch.Tensor:
         """(B, N) affordance in [0, 1] for clouds (B, N, 3), sentence features (B, text_dim), one-hots (B, 6);
         `temperature` scales the starting noise (default: the config's; 1 = the training prior)."""
         scale = self.cfg.temperature if temperature is None else temperature
         if not scale >= 0.0:
             raise ValueError(f"temperature must be >= 0, got {scale}")
-        local, scene = self.encode_scene(points)
+        local, scene = self.encode_scene(points, normals)
         x0 = scale * torch.randn(points.shape[:2], generator=generator, device=points.device, dtype=points.dtype)
         x1 = euler_sample(lambda x, t: self.velocity(local, scene, x, t, text, direction), x0,
                           steps or self.cfg.steps)
@@ -98,20 +104,23 @@ class AffordanceFlow(nn.Module):
 
     @torch.no_grad()
     def predict(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,
-                generator: torch.Generator | None = None, temperature: float | None = None) -> torch.Tensor:
+                generator: torch.Generator | None = None, temperature: float | None = None,
+                normals: torch.Tensor | None = None) -> torch.Tensor:
         """(B, N) affordance for clouds of any size: sample() on `subsets` random subsets of `subset_points`
         points (all together in one batch), each subset's map spread to every point by its nearest subset
         point, averaged. A cloud of at most `subset_points` points is sampled directly."""
         b, n, _ = points.shape
         m, k = self.cfg.subset_points, self.cfg.subsets
         if n <= m or k < 1:
-            return self.sample(points, text, direction, steps, generator, temperature)
+            return self.sample(points, text, direction, steps, generator, temperature, normals)
         keys = torch.rand((b * k, n), generator=generator, device=points.device)
         pick = keys.argsort(dim=-1)[:, :m]  # (B k, m) distinct random points per subset
         clouds = points.repeat_interleave(k, dim=0)
         subs = torch.gather(clouds, 1, pick[..., None].expand(-1, -1, 3))
+        sub_normals = None if normals is None else torch.gather(normals.repeat_interleave(k, dim=0), 1,
+                                                                pick[..., None].expand(-1, -1, 3))
         maps = self.sample(subs, text.repeat_interleave(k, dim=0), direction.repeat_interleave(k, dim=0), steps,
-                           generator, temperature)
+                           generator, temperature, sub_normals)
         nearest = torch.cdist(clouds, subs).argmin(dim=-1)  # (B k, N)
         return torch.gather(maps, 1, nearest).view(b, k, n).mean(dim=1)
 

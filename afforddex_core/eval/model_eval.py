@@ -125,12 +125,13 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         z = load_scene(str(Path(cfg.data, "scenes", f"{s['scene']}.npz")))
         meta = z["meta"]
         pts = torch.from_numpy(z["points"])[None]
+        normals = torch.from_numpy(z["normals"])[None]  # used by an AFM trained with them (--normals)
         # affordance IoU: one sentence per group
         for g, group in enumerate(meta["groups"]):
             sentence = group["sentences"][0]
             feats = text.encode([sentence])
             pred = afm.predict(pts, feats, direction_one_hot(group["direction"])[None], cfg.afm_steps, gen,
-                               cfg.afm_temperature)[0]
+                               cfg.afm_temperature, normals)[0]
             gt = torch.from_numpy(z["affordance"][g].astype(np.float32))[None]
             ious.append(float(point_iou(pred[None], gt)))
             part_ious.append(float(point_iou(torch.from_numpy(z["part_mask"][g].astype(np.float32))[None], gt)))
@@ -144,7 +145,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                        for h in meta["groups"]]
             features.add(GROUND_TRUTH, entries[g], *case.gt_grasps(cfg.grasps), pts[0])
         feats, onehot = text.encode([group["sentences"][0]]), case.direction
-        affordance = afm.predict(pts, feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature)[0]
+        affordance = afm.predict(pts, feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature, normals)[0]
         idx = np.round(np.linspace(0, pts.shape[1] - 1, 512)).astype(int)
         for name, net in nets.items():
             with torch.no_grad():

@@ -99,7 +99,7 @@ class AffordanceItems(_Scenes):
         group = z["meta"]["groups"][g]
         members = np.flatnonzero(z["grasp_group"] == g)
         grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
-        return {"points": torch.from_numpy(z["points"][pick]),
+        return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(z["normals"][pick]),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
                 "text": group["sentences"][k], "direction": direction_one_hot(group["direction"])}
 

@@ -60,21 +60,21 @@ class Task:
 class AFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
-        self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1]))
+        self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals))
 
     def loss(self, batch, model, generator):
         dev = next(model.parameters()).device
         loss = model.loss(batch["points"].to(dev), batch["affordance"].to(dev), self._text(batch, dev),
-                          batch["direction"].to(dev), generator)
+                          batch["direction"].to(dev), generator, batch["normals"].to(dev))
         return {"total": loss}
 
     def validate(self, batch, generator):
         dev = next(self.model.parameters()).device
         gt = batch["affordance"].to(dev)
         loss = self.model.loss(batch["points"].to(dev), gt, self._text(batch, dev), batch["direction"].to(dev),
-                               generator)
+                               generator, batch["normals"].to(dev))
         pred = self.model.sample(batch["points"].to(dev), self._text(batch, dev), batch["direction"].to(dev),
-                                 generator=generator)
+                                 generator=generator, normals=batch["normals"].to(dev))
         return {"loss": float(loss), "point_iou": float(point_iou(pred, gt).mean())}
 
 
