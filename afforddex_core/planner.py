@@ -19,6 +19,7 @@ import fpsample
 import numpy as np
 import torch
 
+from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
 from afforddex_core.hand.config import load_hand_config
@@ -102,8 +103,6 @@ class GraspPlanner:
         self.gfm, self.gfm_meta = load_model(gfm or shipped_dir() / "gfm.pt", self.device)
         if self.afm_meta["kind"] != "afm" or self.gfm_meta["kind"] != "gfm":
             raise ValueError("the afm and gfm checkpoints are swapped or of the wrong kind")
-        if self.afm.cfg.normals:
-            raise ValueError("this AFM was trained with normals (--normals); the planner does not pass normals yet")
         hand_cfg = load_hand_config(self.gfm_meta["train_config"]["hand"])
         self.hand = HandModel(dataclasses.replace(hand_cfg, surface_points=512), device=self.device)
         self.coder = GraspCoder(self.hand.lower, self.hand.upper)
@@ -189,7 +188,10 @@ class GraspPlanner:
         text, direction = self._condition(instruction, 1)
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed)
         pts = torch.from_numpy(points).to(self.device)[None]
-        return self.afm.predict(pts, text, direction, self.config.afm_steps, gen)[0].cpu().numpy()
+        normals = None  # an AFM trained with normals (--normals) gets them estimated from the cloud
+        if self.afm.cfg.normals:
+            normals = torch.from_numpy(outward_normals(points)).to(self.device)[None]
+        return self.afm.predict(pts, text, direction, self.config.afm_steps, gen, normals=normals)[0].cpu().numpy()
 
     # ----- the facade -----
     def plan(self, cloud: np.ndarray, instruction: Instruction | None = None, command: str | None = None,
