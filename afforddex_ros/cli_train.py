@@ -86,8 +86,8 @@ def train(
                                   "baseline on the same network; samples with DDPM or DDIM)"),
     penetration_loss: float = typer.Option(0.0, min=0.0, help="GFM only: weight of a training penetration loss "
                                            "(the ablation; 0 = none, the paper's choice)"),
-    normals: bool = typer.Option(False, help="AFM only: the cloud's normals as point features (a trial; "
-                                 "the planner does not pass normals yet, see docs/models.md)"),
+    normals: bool = typer.Option(False, help="AFM only: the cloud's normals as point features (a trial, "
+                                 "docs/models.md; the planner estimates them from the cloud for such a model)"),
 ) -> None:
     """Train AFM, GFM or the evaluator on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
