@@ -50,6 +50,7 @@ from afforddex_ros.action_client import ThreadSafeActionClient
 from afforddex_ros.planner_msgs import affordance_from_cloud
 from afforddex_ros.recorder import TopicRecorder
 from afforddex_ros.ros_env import isolated_ros_env
+from afforddex_ros.service_call import call_with_resend
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 REPLAYED = [Topics.depth, Topics.info, Topics.pose]  # the twin publishes the arm's own /joint_states
@@ -120,17 +121,12 @@ class DemoClient(Node):
                                         if kv.key.startswith("received_")}
 
     def call(self, client, request, timeout: float, attempts: int = 1):
-        """The reply within `timeout`. A request that may be repeated is sent up to `attempts` times: Fast DDS
-        drops the reply to a request sent before the server has matched this client's reply reader."""
+        """The reply within `timeout`; a request safe to repeat is sent up to `attempts` times (service_call)."""
         if not client.wait_for_service(timeout_sec=timeout):
             raise StepFailed(f"{client.srv_name} is not up")
-        for _ in range(attempts):
-            done = threading.Event()
-            future = client.call_async(request)
-            future.add_done_callback(lambda _, answered=done: answered.set())
-            if done.wait(timeout / attempts):
-                return future.result()
-            client.remove_pending_request(future)
+        reply = call_with_resend(client, request, timeout, attempts)
+        if reply is not None:
+            return reply
         raise StepFailed(f"{client.srv_name} gave no reply within {timeout:.0f} s")
 
     def execute_grasp(self, grasp, timeout: float, on_feedback: Callable[[str, float], None]):

@@ -40,6 +40,7 @@ from afforddex_ros.planner_msgs import (
     grasp_markers,
     grasp_to_msg,
 )
+from afforddex_ros.service_call import call_with_resend
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -117,13 +118,9 @@ class GraspGenerationNode(Node):
         unanswered (its reply reader not yet matched), so an unanswered request is sent again."""
         if not client.service_is_ready():
             return None
-        for _ in range(attempts):
-            done = threading.Event()
-            future = client.call_async(request)
-            future.add_done_callback(lambda _, event=done: event.set())
-            if done.wait(self.timeout / attempts):
-                return future.result()
-            client.remove_pending_request(future)
+        reply = call_with_resend(client, request, self.timeout, attempts)
+        if reply is not None:
+            return reply
         raise ServiceFailed(f"{client.srv_name} gave no reply within {self.timeout:.0f} s")
 
     def on_plan(self, request, response):
