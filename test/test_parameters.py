@@ -26,32 +26,21 @@ SHIPPED = {"intention": "intention.yaml", "sim_world": "twin.yaml", "grasp_dispa
            "affordance": "planner.yaml", "grasp_generation": "planner.yaml"}
 
 
-def _descriptor_problems(probe, node: str) -> list[str]:
-    names = probe.call(ListParameters, f"/{node}/list_parameters", ListParameters.Request(), timeout=60).result.names
+@pytest.mark.parametrize("node", sorted(RANGED))
+def test_parameters_have_descriptors(probe, launch, node):
+    entry = driver(node)
+    if node in SHIPPED:  # the shipped parameter file of that node
+        entry["parameters"] = [str(PARAMS.parent / SHIPPED[node])]
+    launch([entry], name=node)
+    names = probe.call(ListParameters, f"/{node}/list_parameters", ListParameters.Request(), timeout=30).result.names
     own = [n for n in names if n != "use_sim_time" and not n.startswith("qos_overrides")]
-    problems = [f"{node}: {n} not declared" for n in sorted(RANGED[node] - set(own))]
+    assert RANGED[node] <= set(own)
     descs = probe.call(DescribeParameters, f"/{node}/describe_parameters", DescribeParameters.Request(names=own))
     for d in descs.descriptors:
-        if d.type == ParameterType.PARAMETER_NOT_SET:
-            problems.append(f"{node}: {d.name} has no type")
-        if len(d.description) <= 10:
-            problems.append(f"{node}: {d.name} has no description")
-        if d.name in RANGED[node] and not (d.floating_point_range or d.integer_range):
-            problems.append(f"{node}: {d.name} should declare its range")
-    return problems
-
-
-def test_parameters_have_descriptors(probe, launch):
-    """All nodes at once (each with its shipped parameter file, if it has one), every one of them checked."""
-    entries = []
-    for node in sorted(RANGED):
-        entry = driver(node)
-        if node in SHIPPED:
-            entry["parameters"] = [str(PARAMS.parent / SHIPPED[node])]
-        entries.append(entry)
-    launch(entries, name="all_nodes")
-    problems = [p for node in sorted(RANGED) for p in _descriptor_problems(probe, node)]
-    assert not problems, "\n".join(problems)
+        assert d.type != ParameterType.PARAMETER_NOT_SET, d.name
+        assert len(d.description) > 10, f"{d.name} has no description"
+        if d.name in RANGED[node]:
+            assert d.floating_point_range or d.integer_range, f"{d.name} should declare its range"
 
 
 def test_parameters_are_read_only_at_run_time(probe, launch):
