@@ -86,7 +86,8 @@ def _write_sheet(scenes: Path, out: Path, count: int) -> None:
 def data_rebuild(
     release: Path = typer.Argument(Path("dataset/release"), help="the release (a build's output directory)"),
     out: Path = typer.Option(Path("dataset/scenes"), help="where the scenes go (resumes when it exists)"),
-    scenes_per_object: int = typer.Option(2, min=1, help="scenes per object (quarter turns of the object)"),
+    scenes_per_object: int = typer.Option(
+        2, min=1, max=4, help="scenes per object: 1-4, each the object turned by another quarter turn"),
     workers: int = typer.Option(2, min=1, help="worker processes"),
 ) -> None:
     """Scenes, clouds and labels from the release, deterministically."""

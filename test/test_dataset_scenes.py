@@ -3,6 +3,7 @@ the contact sheet."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -12,12 +13,14 @@ import torch
 from PIL import Image
 
 from afforddex_core.data.builder.contact_sheet import contact_sheet
-from afforddex_core.data.builder.plan import BuildPlan
-from afforddex_core.data.builder.rebuild import rebuild
+from afforddex_core.data.builder.plan import BuildError, BuildPlan
+from afforddex_core.data.builder.rebuild import object_from_record, rebuild
 from afforddex_core.data.builder.runner import run_build
+from afforddex_core.data.builder.store import ReleaseStore
 from afforddex_core.data.datasets import AffordanceSamples, GraspSamples
 from afforddex_core.data.objects import build_object
 from afforddex_core.data.objects.pieces import PiecesSdf
+from afforddex_core.data.scenes.make_scene import quarter_turns
 from afforddex_core.data.scenes.placement import place
 from afforddex_core.data.synthesis.hand_frames import grasp_frame
 from afforddex_core.data.synthesis.optimise import OptimiserConfig
@@ -108,6 +111,20 @@ def test_rebuild_is_deterministic_and_resumes(release, scenes, tmp_path):
     resumed = rebuild(release, tmp_path, scenes_per_object=2, workers=0, **QUIET)
     assert resumed.scenes_made == 0 and resumed.scenes_skipped == 4
     assert len(json.loads((tmp_path / "index.json").read_text())) == 4
+
+
+def test_an_objects_scenes_show_it_from_four_different_sides(release, tmp_path):
+    record = ReleaseStore(release).read_objects()[0]["object"]
+    cylinder = object_from_record(record)
+    for index in range(4):
+        turns = [quarter_turns(dataclasses.replace(cylinder, index=index), k) for k in range(4)]
+        assert sorted(turns) == [0, 1, 2, 3]
+        assert turns[1] == (turns[0] + 2) % 4, "the first two scenes: opposite sides"
+    with pytest.raises(ValueError, match="4 scenes"):
+        quarter_turns(cylinder, 4)
+    with pytest.raises(BuildError, match="1 to 4"):
+        rebuild(release, tmp_path, scenes_per_object=5, workers=0, **QUIET)
+    assert not (tmp_path / "scenes").exists(), "refused before anything is written"
 
 
 def test_datasets_give_model_ready_items(scenes):

@@ -258,8 +258,11 @@ def test_an_arm_driver_stalled_past_the_watchdog_is_held_when_it_returns(hardwar
         os.kill(pid, signal.SIGCONT)
     resumed = probe.now_s()
     rest = wait_for(lambda: _resting_since(probe, resumed), 10, "the arm held after its driver returned")
-    print(f"stalled driver: at rest {rest - resumed:.2f} s after it ran again")
-    assert rest - resumed <= 1.0
+    # the dispatcher can act from the driver's first state after SIGCONT (the process may take a while
+    # to be scheduled again on a loaded machine)
+    back = min(t for t in (time_to_s(m.header.stamp) for m in probe.messages("/joint_states")) if t > resumed)
+    print(f"stalled driver: first state {back - resumed:.2f} s after SIGCONT, at rest {rest - back:.2f} s later")
+    assert rest - back <= 1.0
     assert len(probe.messages(TRAJ)) > sent_before, "the returned arm was sent a stop"
     assert "back after a silence abort" in dispatch.output()
     q = np.asarray(probe.messages("/joint_states")[-1].position)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 import yaml
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
@@ -32,15 +34,27 @@ def test_parameters_have_descriptors(probe, launch, node):
     if node in SHIPPED:  # the shipped parameter file of that node
         entry["parameters"] = [str(PARAMS.parent / SHIPPED[node])]
     launch([entry], name=node)
-    names = probe.call(ListParameters, f"/{node}/list_parameters", ListParameters.Request(), timeout=30).result.names
-    own = [n for n in names if n != "use_sim_time" and not n.startswith("qos_overrides")]
-    assert RANGED[node] <= set(own)
+    own = _declared(probe, node, RANGED[node])
+    assert RANGED[node] <= set(own), f"never declared: {sorted(RANGED[node] - set(own))}"
     descs = probe.call(DescribeParameters, f"/{node}/describe_parameters", DescribeParameters.Request(names=own))
     for d in descs.descriptors:
         assert d.type != ParameterType.PARAMETER_NOT_SET, d.name
         assert len(d.description) > 10, f"{d.name} has no description"
         if d.name in RANGED[node]:
             assert d.floating_point_range or d.integer_range, f"{d.name} should declare its range"
+
+
+def _declared(probe, node: str, expected: set[str], timeout: float = 30.0) -> list[str]:
+    """The node's own parameters, asked again until `expected` are among them: a node's parameter
+    services answer as soon as it exists, possibly before it has declared everything."""
+    deadline = time.monotonic() + timeout
+    while True:
+        names = probe.call(ListParameters, f"/{node}/list_parameters", ListParameters.Request(),
+                           timeout=timeout).result.names
+        own = [n for n in names if n != "use_sim_time" and not n.startswith("qos_overrides")]
+        if expected <= set(own) or time.monotonic() > deadline:
+            return own
+        time.sleep(0.5)
 
 
 def test_parameters_are_read_only_at_run_time(probe, launch):

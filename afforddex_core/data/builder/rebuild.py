@@ -18,11 +18,12 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from afforddex_core.data.builder.plan import BuildError
 from afforddex_core.data.builder.pool import results
 from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
 from afforddex_core.data.objects import ObjectError, build_object
 from afforddex_core.data.objects.user_mesh import load_user_object
-from afforddex_core.data.scenes.make_scene import SceneError, make_scene
+from afforddex_core.data.scenes.make_scene import MAX_SCENES_PER_OBJECT, SceneError, make_scene
 from afforddex_core.data.scenes.placement import UnstableObject
 
 _worker: dict = {}
@@ -72,6 +73,9 @@ def object_from_record(o: dict):
 
 def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int = 2,
             report: Callable[[str], None] = print) -> RebuildSummary:
+    if not 1 <= scenes_per_object <= MAX_SCENES_PER_OBJECT:
+        raise BuildError(f"scenes per object: {scenes_per_object}; 1 to {MAX_SCENES_PER_OBJECT} "
+                         "(each scene shows the object turned by another quarter turn)")
     store = ReleaseStore(release)
     manifest = store.manifest()
     check_writable(out)

@@ -26,8 +26,15 @@ class SceneError(ValueError):
     """A scene that cannot be made (the object falls off its support, no grasp is left)."""
 
 
+TURN_ORDER = (0, 2, 1, 3)  # scene k of an object: opposite sides first, then the two between
+MAX_SCENES_PER_OBJECT = len(TURN_ORDER)
+
+
 def quarter_turns(obj: ObjectInstance, scene_index: int) -> int:
-    return (obj.index + 2 * scene_index) % 4
+    """The object's quarter turns in its scene `scene_index`: four scenes show four different sides."""
+    if not 0 <= scene_index < MAX_SCENES_PER_OBJECT:
+        raise ValueError(f"scene index {scene_index}: an object has {MAX_SCENES_PER_OBJECT} scenes (quarter turns)")
+    return (obj.index + TURN_ORDER[scene_index]) % 4
 
 
 def make_scene(obj: ObjectInstance, grasps: list[dict], model: HandModel, scene_index: int, seed: int) -> dict:
