@@ -13,7 +13,7 @@ from afforddex_core.planner import GraspPlanner
 from afforddex_core.planner_benchmark import mug_cloud
 
 REPO = Path(__file__).resolve().parents[1]
-NORMALS_AFM = REPO / "benchmark" / "trials" / "afm_normals_open_set_a" / "model.pt"
+NORMALS_AFM = REPO / "afforddex_core" / "checkpoints" / "leap_right_open_set_a" / "afm.pt"  # the shipped AFM takes normals
 
 
 @pytest.mark.parametrize("name", ["mug", "apple", "spoon"])
@@ -40,3 +40,15 @@ def test_the_planner_gives_a_normals_afm_its_normals():
     assert result.success, result.message
     assert result.affordance.shape == (4096,) and 0.0 <= result.affordance.min() <= result.affordance.max() <= 1.0
     assert result.affordance.max() > 0.5 and len(result.grasps) == 2
+
+
+def test_the_stage_timer_gives_a_normals_afm_its_normals():
+    from afforddex_core.benchmark.timing import SENTENCE, StageTimer, TimingConfig
+    from afforddex_core.model_files import load_model, shipped_dir
+    from afforddex_core.text import get_text_encoder
+
+    timer = StageTimer(load_model(NORMALS_AFM)[0], load_model(shipped_dir() / "gfm.pt")[0], None,
+                       get_text_encoder("minilm").encode([SENTENCE]))
+    tiny = TimingConfig(points=1024, grasps=2, afm_steps=2, gfm_steps=2, iterations=2, repeats=1)
+    stages = timer.stages(tiny, only_pipeline=True)
+    assert set(stages) == {"afm", "gfm", "optimise"} and all(s > 0 for s in stages.values())

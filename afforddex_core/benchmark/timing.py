@@ -19,6 +19,7 @@ import torch
 
 from afforddex_core.affordance.afm import AffordanceFlow
 from afforddex_core.benchmark.charts import line_chart
+from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GraspFlow
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
@@ -65,7 +66,12 @@ class StageTimer:
         (only_pipeline: just ours, keyed afm, gfm, optimise)."""
         cloud = torch.from_numpy(mug_cloud(cfg.points, 0))[None]
         gen = torch.Generator().manual_seed(0)
-        affordance = self.afm.predict(cloud, self.text, self.direction, cfg.afm_steps, gen)[0]
+
+        def afm() -> torch.Tensor:  # an AFM trained with normals: estimated from the cloud, as the planner does
+            normals = torch.from_numpy(outward_normals(cloud[0].numpy()))[None] if self.afm.cfg.normals else None
+            return self.afm.predict(cloud, self.text, self.direction, cfg.afm_steps, gen, normals=normals)
+
+        affordance = afm()[0]
         idx = torch.linspace(0, cfg.points - 1, 512).round().long()
         sub, sub_aff = cloud[:, idx], affordance[None, idx]
 
@@ -76,14 +82,12 @@ class StageTimer:
         grasps = self.coder.decode(x, origin)
         ocfg = dataclasses.replace(OptimizeConfig(), iterations=cfg.iterations)
         if only_pipeline:
-            return {"afm": median_seconds(lambda: self.afm.predict(cloud, self.text, self.direction, cfg.afm_steps,
-                                                                    gen), cfg.repeats),
+            return {"afm": median_seconds(afm, cfg.repeats),
                     "gfm": median_seconds(lambda: sample(self.gfm, "euler", cfg.gfm_steps), cfg.repeats),
                     "optimise": median_seconds(lambda: optimize_grasps(self.hand, *grasps, cloud[0], affordance, ocfg),
                                                max(1, cfg.repeats // 2))}
         return {
-            f"AFM ({cfg.afm_steps} steps)": median_seconds(
-                lambda: self.afm.predict(cloud, self.text, self.direction, cfg.afm_steps, gen), cfg.repeats),
+            f"AFM ({cfg.afm_steps} steps)": median_seconds(afm, cfg.repeats),
             f"GFM, flow matching ({cfg.gfm_steps} steps)": median_seconds(
                 lambda: sample(self.gfm, "euler", cfg.gfm_steps), cfg.repeats),
             f"GFM, DDPM ({self.ddpm.cfg.levels} steps)": median_seconds(
