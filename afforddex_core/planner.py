@@ -19,7 +19,6 @@ import fpsample
 import numpy as np
 import torch
 
-from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
 from afforddex_core.hand.config import load_hand_config
@@ -188,10 +187,8 @@ class GraspPlanner:
         text, direction = self._condition(instruction, 1)
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed)
         pts = torch.from_numpy(points).to(self.device)[None]
-        normals = None  # an AFM trained with normals (--normals) gets them estimated from the cloud
-        if self.afm.cfg.normals:
-            normals = torch.from_numpy(outward_normals(points)).to(self.device)[None]
-        return self.afm.predict(pts, text, direction, self.config.afm_steps, gen, normals=normals)[0].cpu().numpy()
+        return self.afm.predict(pts, text, direction, self.config.afm_steps, gen,
+                                normals=self.afm.cloud_normals(pts))[0].cpu().numpy()
 
     # ----- the facade -----
     def plan(self, cloud: np.ndarray, instruction: Instruction | None = None, command: str | None = None,

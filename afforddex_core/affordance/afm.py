@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field, replace
 import torch
 from torch import nn
 
+from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
 from afforddex_core.nn.flow import euler_sample, interpolate, sample_times, velocity_target
@@ -57,6 +58,13 @@ class AffordanceFlow(nn.Module):
         self.time = TimeEmbedding(cfg.dim)
         self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads)
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
+
+    def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
+        """What `predict` wants as `normals` for clouds (B, N, 3): None for an AFM without them, else each cloud's
+        outward normals estimated from its points (the dataset's mesh normals in training)."""
+        if not self.cfg.normals:
+            return None
+        return torch.stack([torch.from_numpy(outward_normals(p.cpu().numpy())) for p in points]).to(points.device)
 
     def encode_scene(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(local points, scene features) of clouds (B, N, 3) in the world frame."""

@@ -28,7 +28,6 @@ from afforddex_core.benchmark.methods import GROUND_TRUTH, METHODS, Method, mode
 from afforddex_core.benchmark.scene import Case, Grasps, Outcomes, load_case, score
 from afforddex_core.eval.feature_metrics import GROUND_TRUTH as FEATURE_GT
 from afforddex_core.eval.feature_metrics import FeatureMetrics
-from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
 from afforddex_core.hand.config import load_hand_config
@@ -145,10 +144,8 @@ class Benchmark:
         if source == GROUND_TRUTH:
             return torch.from_numpy(case.target("affordance")[0])
         afm = self.models[source]
-        # an AFM trained with normals gets them as the planner makes them: estimated from the cloud
-        normals = torch.from_numpy(outward_normals(case.points[0].numpy()))[None] if afm.cfg.normals else None
         pred = afm.predict(case.points, text, case.direction, self.cfg.afm_steps,
-                           _generator(self.cfg.seed, index, source), normals=normals)[0]
+                           _generator(self.cfg.seed, index, source), normals=afm.cloud_normals(case.points))[0]
         iou = self.ious.setdefault(source, {"affordance": [], "own": []})
         iou["affordance"].append(float(point_iou(pred[None], torch.from_numpy(case.target("affordance")[0])[None])))
         iou["own"].append(max(float(point_iou(pred[None], torch.from_numpy(t)[None]))

@@ -19,7 +19,6 @@ import torch
 
 from afforddex_core.affordance.afm import AffordanceFlow
 from afforddex_core.benchmark.charts import line_chart
-from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GraspFlow
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
@@ -67,9 +66,9 @@ class StageTimer:
         cloud = torch.from_numpy(mug_cloud(cfg.points, 0))[None]
         gen = torch.Generator().manual_seed(0)
 
-        def afm() -> torch.Tensor:  # an AFM trained with normals: estimated from the cloud, as the planner does
-            normals = torch.from_numpy(outward_normals(cloud[0].numpy()))[None] if self.afm.cfg.normals else None
-            return self.afm.predict(cloud, self.text, self.direction, cfg.afm_steps, gen, normals=normals)
+        def afm() -> torch.Tensor:  # the normals estimate (for an AFM that takes them) timed with it, as planned
+            return self.afm.predict(cloud, self.text, self.direction, cfg.afm_steps, gen,
+                                    normals=self.afm.cloud_normals(cloud))
 
         affordance = afm()[0]
         idx = torch.linspace(0, cfg.points - 1, 512).round().long()

@@ -28,7 +28,6 @@ from afforddex_core.benchmark.scene import Outcomes, load_case, score
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.eval.feature_metrics import GROUND_TRUTH, FeatureMetrics
 from afforddex_core.eval.grasp_metrics import hand_chamfer
-from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
 from afforddex_core.hand.config import load_hand_config
@@ -126,8 +125,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         z = load_scene(str(Path(cfg.data, "scenes", f"{s['scene']}.npz")))
         meta = z["meta"]
         pts = torch.from_numpy(z["points"])[None]
-        # an AFM trained with normals (--normals) gets them as the planner makes them: estimated from the cloud
-        normals = torch.from_numpy(outward_normals(z["points"]))[None] if afm.cfg.normals else None
+        normals = afm.cloud_normals(pts)  # as the planner makes them
         # affordance IoU: one sentence per group
         for g, group in enumerate(meta["groups"]):
             sentence = group["sentences"][0]
