@@ -9,6 +9,8 @@ Two ways a goal's reply goes missing, both seen on a loaded 2-core machine:
    matched. `wait_until_answered` asks for the result of an unknown goal, which a server answers at once without
    starting anything, until one reply arrives: by then the server has matched the client's endpoints (the goal
    endpoints are announced before the result endpoints).
+A result reply lost afterwards (seen once in CI: the goal ended, the client heard nothing for 10 s) is asked for
+again by `result`: a server keeps a finished goal's result and answers a repeated get-result request at once.
 """
 
 from __future__ import annotations
@@ -21,7 +23,10 @@ from typing import Any
 from rclpy.action import ActionClient
 from rclpy.action.client import ClientGoalHandle
 from rclpy.task import Future
+from action_msgs.msg import GoalStatus
 from unique_identifier_msgs.msg import UUID
+
+_TERMINAL = (GoalStatus.STATUS_SUCCEEDED, GoalStatus.STATUS_ABORTED, GoalStatus.STATUS_CANCELED)
 
 
 class ThreadSafeActionClient(ActionClient):
@@ -47,6 +52,32 @@ class ThreadSafeActionClient(ActionClient):
         with self._send_lock:  # a send under way has recorded its sequence number once this lock is free
             pass
         await super().execute(taken_data)
+
+    def result(self, handle: ClientGoalHandle, timeout_sec: float, ask_every_s: float = 1.0,
+               fallback_s: float = 10.0) -> Any | None:
+        """The goal's wrapped result (status and result), or None when none came within `timeout_sec`. While no
+        reply has come the result is asked for again: `ask_every_s` after the status topic shows the goal ended,
+        and every `fallback_s` in case that status went missing too. `last_result_asks` tells how many requests
+        the last call sent. Needs the node spun by another thread."""
+        deadline = time.monotonic() + timeout_sec
+        done = threading.Event()
+        answers: list[Any] = []
+
+        def on_reply(future: Future) -> None:
+            if not future.cancelled() and future.result() is not None:
+                answers.append(future.result())
+                done.set()
+
+        self.last_result_asks, asked_at = 0, -float("inf")
+        while time.monotonic() < deadline:
+            now = time.monotonic()
+            if now - asked_at >= (ask_every_s if handle.status in _TERMINAL else fallback_s):
+                self.last_result_asks += 1
+                asked_at = now
+                self._get_result_async(handle).add_done_callback(on_reply)
+            if done.wait(min(0.1, max(0.0, deadline - time.monotonic()))):
+                return answers[0]
+        return None
 
     def wait_until_answered(self, timeout_sec: float, attempt_s: float = 0.5) -> bool:
         """True once the server has answered one get-result request for an unknown goal (it answers STATUS_UNKNOWN

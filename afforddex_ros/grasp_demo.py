@@ -137,13 +137,11 @@ class DemoClient(Node):
         goal.add_done_callback(lambda _: done.set())
         if not done.wait(30.0) or not goal.result().accepted:
             raise StepFailed("grasp_dispatch did not accept the ExecuteGrasp goal")
-        done.clear()
-        result = goal.result().get_result_async()
-        result.add_done_callback(lambda _: done.set())
-        if not done.wait(timeout):
+        wrapped = self.execute.result(goal.result(), timeout)  # asked again should its reply go missing
+        if wrapped is None:
             goal.result().cancel_goal_async()
             raise StepFailed(f"ExecuteGrasp gave no result within {timeout:.0f} s")
-        return result.result().result
+        return wrapped.result
 
 
 def _wait(pred: Callable[[], object], timeout: float, what: str) -> None:

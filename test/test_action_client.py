@@ -1,5 +1,5 @@
 """ThreadSafeActionClient: a reply that comes back while the send is still returning is kept, and the handshake
-answers once the server can reply. The server is a real rclpy ActionServer in this process."""
+answers once the server can reply, and a result request that went missing is asked again. The server is a real rclpy ActionServer in this process."""
 
 from __future__ import annotations
 
@@ -28,6 +28,28 @@ class SlowReturningHandle:
         sequence = self._handle.send_goal_request(request)
         time.sleep(0.3)
         return sequence
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._handle, name)
+
+    def __enter__(self) -> Any:
+        return self._handle.__enter__()
+
+    def __exit__(self, *exc: Any) -> None:
+        self._handle.__exit__(*exc)
+
+class FirstResultRequestLost:
+    """The client's C handle, but the first get-result request never leaves: as if it or its reply were lost."""
+
+    def __init__(self, handle: Any) -> None:
+        self._handle = handle
+        self.lost = 0
+
+    def send_result_request(self, request: Any) -> int:
+        if not self.lost:
+            self.lost = 1
+            return -12345  # a sequence number no reply will carry
+        return self._handle.send_result_request(request)
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._handle, name)
@@ -98,3 +120,19 @@ def test_the_handshake_says_false_when_no_server_is_there(spun):
     started = time.monotonic()
     assert not client.wait_until_answered(timeout_sec=1.0)
     assert time.monotonic() - started < 3.0
+
+
+def test_a_lost_result_request_is_asked_again(spun):
+    client = ThreadSafeActionClient(spun, ExecuteGrasp, "/race/execute_grasp")
+    assert client.wait_until_answered(timeout_sec=10)
+    lossy = client._client_handle = FirstResultRequestLost(client._client_handle)
+    goal = ExecuteGrasp.Goal()
+    goal.grasp.hand_name = "leap_right"
+    future = client.send_goal_async(goal)
+    handle = wait_for(lambda: future.done() and future.result(), 10, "goal acceptance")
+    started = time.monotonic()
+    wrapped = client.result(handle, timeout_sec=10)
+    assert lossy.lost == 1 and client.last_result_asks >= 2
+    assert wrapped is not None and wrapped.result.success and wrapped.result.message == "leap_right"
+    assert time.monotonic() - started < 4.0  # the goal had ended: asked again 1 s after its status said so
+    assert client.result(handle, timeout_sec=5).result.message == "leap_right"  # a finished goal answers again

@@ -63,7 +63,14 @@ class GoalRun:
         self.done.set()
 
     def wait(self, timeout: float):
-        assert self.done.wait(timeout), "no result"
+        """The result; one whose reply went missing is asked for again (ThreadSafeActionClient.result)."""
+        if not self.done.wait(min(timeout, 2.0)):
+            wrapped = self.client.result(self.handle, max(0.0, timeout - 2.0))
+            assert wrapped is not None, f"no result (asked {self.client.last_result_asks + 1} times)"
+            if self.client.last_result_asks > 1:
+                print(f"the goal's result was asked for {self.client.last_result_asks + 1} times")
+            self.result = wrapped
+            self.done.set()
         return self.result
 
     def moving(self) -> bool:
