@@ -67,6 +67,9 @@ class PlannerConfig:
     min_height: float = 0.01  # m: flatter clouds hold no object
     seed: int = 0
     optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
+    # torch.compile the GFM's velocity network and the optimisation's steps: on 2 CPU cores a call takes about
+    # 0.6 s less, after a first call that compiles for about a minute (again for a new grasp count)
+    compiled: bool = False
 
 
 @dataclass
@@ -97,11 +100,15 @@ class GraspPlanner:
                  reachability: Reachability | None = None, device: str = "auto") -> None:
         self.device = torch.device("cuda" if device == "auto" and torch.cuda.is_available() else
                                    ("cpu" if device == "auto" else device))
+        if config.compiled:
+            config = dataclasses.replace(config, optimize=dataclasses.replace(config.optimize, compiled=True))
         self.config = config
         self.afm, self.afm_meta = load_model(afm or shipped_dir() / "afm.pt", self.device)
         self.gfm, self.gfm_meta = load_model(gfm or shipped_dir() / "gfm.pt", self.device)
         if self.afm_meta["kind"] != "afm" or self.gfm_meta["kind"] != "gfm":
             raise ValueError("the afm and gfm checkpoints are swapped or of the wrong kind")
+        if config.compiled:
+            self.gfm.compile_velocity()
         hand_cfg = load_hand_config(self.gfm_meta["train_config"]["hand"])
         self.hand = HandModel(dataclasses.replace(hand_cfg, surface_points=512), device=self.device)
         self.coder = GraspCoder(self.hand.lower, self.hand.upper)

@@ -23,7 +23,9 @@ def mug_cloud(points: int, index: int) -> np.ndarray:
 
 def run(planner: GraspPlanner, calls: int, grasps: int, points: int) -> Iterator[str]:
     clouds = [mug_cloud(points, i) for i in range(4)]
-    planner.plan(clouds[0], command=COMMANDS[0], num_grasps=grasps)  # warm-up: caches, lazy imports
+    start = time.perf_counter()
+    planner.plan(clouds[0], command=COMMANDS[0], num_grasps=grasps)  # warm-up: caches, lazy imports, compiling
+    warm_up = time.perf_counter() - start
     rows: list[dict[str, float]] = []
     for i in range(calls):
         start = time.perf_counter()
@@ -34,7 +36,9 @@ def run(planner: GraspPlanner, calls: int, grasps: int, points: int) -> Iterator
     yield (f"PlanGrasp work: {grasps} grasps, {points}-point cloud, AFM {planner.config.afm_steps} steps, "
            f"GFM {planner.config.gfm_steps} steps, {planner.config.optimize.iterations} optimisation iterations; "
            f"{calls} calls on {torch.get_num_threads()} CPU threads"
-           + (f" ({torch.cuda.get_device_name()})" if planner.device.type == "cuda" else ""))
+           + (f" ({torch.cuda.get_device_name()})" if planner.device.type == "cuda" else "")
+           + ("; GFM and optimisation compiled" if planner.config.compiled else ""))
+    yield f"warm-up call (not counted): {warm_up:.1f} s"
     yield f"{'stage':<10} {'median s':>9} {'p90 s':>9}"
     for s in stages:
         v = np.array([r.get(s, 0.0) for r in rows])

@@ -111,6 +111,8 @@ def eval_models(
                                    "one where there is one)"),
     out: Path = typer.Option(None, help="also write the result as JSON here"),
     seed: int = typer.Option(0),
+    compiled: bool = typer.Option(False, "--compile", help="torch.compile the GFMs and the optimisation, as "
+                                  "`afforddex plan --compile` and the grasp_generation node's compile parameter"),
 ) -> None:
     """AFM Point IoU, and GFM (with and without affordance) grasps raw and optimised: penetration,
     simulated success (both criteria), how far the optimisation moved the hand; on unseen categories."""
@@ -125,7 +127,7 @@ def eval_models(
         raise typer.Exit(2)
     cfg = EvalConfig(data=str(data), release=str(release), split=split, stride=stride, grasps=grasps,
                      iterations=iterations, seed=seed, objects=objects, afm_temperature=afm_temperature,
-                     affordance_only=affordance_only)
+                     affordance_only=affordance_only, compiled=compiled)
     evaluator = evaluator or (d / "evaluator.pt" if (d / "evaluator.pt").is_file() else None)
     result = evaluate(cfg, afm or d / "afm.pt", {"GFM (affordance)": gfm or d / "gfm.pt",
                                                  "GFM (language only)": language_only or d / "gfm_language_only.pt"},

@@ -13,13 +13,17 @@ bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks that print figure
 bench_app.command("stages")(bench_stages)
 
 
+COMPILE_HELP = ("torch.compile the GFM's network and the optimisation's steps: about 0.6 s less per plan on 2 "
+                "CPU cores, after a first call that compiles for about a minute")
+
+
 def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int, gfm_steps: int, seed: int,
-             table_z: float | None = 0.0):
+             table_z: float | None = 0.0, compiled: bool = False):
     import dataclasses
 
     from afforddex_core.planner import GraspPlanner, PlannerConfig
 
-    cfg = PlannerConfig(afm_steps=afm_steps, gfm_steps=gfm_steps, seed=seed)
+    cfg = PlannerConfig(afm_steps=afm_steps, gfm_steps=gfm_steps, seed=seed, compiled=compiled)
     cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations, table_z=table_z))
     return GraspPlanner(afm, gfm, cfg)
 
@@ -37,6 +41,7 @@ def plan(
     seed: int = typer.Option(0),
     table_top_z: float = typer.Option(0.0, help="z of the table top in the cloud's frame (m): hands stay above it"),
     no_table: bool = typer.Option(False, "--no-table", help="no table below the object (drops the table term)"),
+    compiled: bool = typer.Option(False, "--compile", help=COMPILE_HELP),
 ) -> None:
     """Plan grasps for a command on a cloud; print them and draw a PNG."""
     from afforddex_core.perception.cloud_files import read_cloud
@@ -45,7 +50,7 @@ def plan(
 
     try:
         points = read_cloud(cloud)
-        planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z)
+        planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z, compiled)
         result = planner.plan(points, command=command, num_grasps=grasps)
     except (PlanningError, ValueError, FileNotFoundError) as err:
         typer.echo(f"error: {err}", err=True)
@@ -90,9 +95,10 @@ def bench_plan(
     afm_steps: int = typer.Option(10, min=1), gfm_steps: int = typer.Option(20, min=1),
     iterations: int = typer.Option(200, min=0),
     afm: Path = typer.Option(None), gfm: Path = typer.Option(None),
+    compiled: bool = typer.Option(False, "--compile", help=COMPILE_HELP + " (the warm-up call)"),
 ) -> None:
     """Time the planner (in process, as the PlanGrasp service runs it) per stage: median and p90."""
     from afforddex_core.planner_benchmark import run
 
-    for line in run(_planner(afm, gfm, iterations, afm_steps, gfm_steps, 0), calls, grasps, points):
+    for line in run(_planner(afm, gfm, iterations, afm_steps, gfm_steps, 0, compiled=compiled), calls, grasps, points):
         typer.echo(line)

@@ -73,7 +73,11 @@ class GraspGenerationNode(Node):
         table_z = declare(self, "table_top_z", 0.0, "z of the table top in world_frame (m)", low=-10.0, high=10.0)
         clearance = declare(self, "table_clearance", cfg.optimize.table_margin,
                             "How far above the table top the hand's collision spheres stay (m)", low=0.0, high=0.1)
-        cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(
+        compiled = declare(self, "compile", False,
+                           "torch.compile the GFM's network and the optimisation's steps: about 0.6 s less per "
+                           "request on 2 CPU cores; the first request (and the first of each new grasp count) "
+                           "compiles for about a minute")
+        cfg = dataclasses.replace(cfg, compiled=compiled, optimize=dataclasses.replace(
             cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
         reach = None
         if declare(self, "check_reachability", True,

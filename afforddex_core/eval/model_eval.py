@@ -51,6 +51,7 @@ class EvalConfig:
     objects: str = "unseen"  # unseen: the split's unseen-category test objects; val: its seen-category ones
     afm_temperature: float | None = None  # AFM starting-noise scale (None: the checkpoint's)
     affordance_only: bool = False  # only the AFM Point IoU (no grasps)
+    compiled: bool = False  # torch.compile the GFMs' networks and the optimisation (as PlannerConfig.compiled)
 
 
 @dataclass
@@ -115,7 +116,11 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     light = HandModel(dataclasses.replace(hand_cfg, surface_points=512))
     dense = HandModel(hand_cfg)
     coder = GraspCoder(light.lower, light.upper)
-    ocfg = dataclasses.replace(optimize or OptimizeConfig(), iterations=cfg.iterations)
+    ocfg = dataclasses.replace(optimize or OptimizeConfig(), iterations=cfg.iterations,
+                               compiled=cfg.compiled or (optimize or OptimizeConfig()).compiled)
+    if cfg.compiled:
+        for net in nets.values():
+            net.compile_velocity()
     scenes = _scenes(cfg)
     ious: list[float] = []
     part_ious: list[float] = []  # the ground-truth part mask as a predictor: an oracle reference

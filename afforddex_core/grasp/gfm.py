@@ -101,6 +101,11 @@ class GraspFlow(nn.Module):
             q = layer(q, context)
         return self.head(q[:, 0])
 
+    def compile_velocity(self) -> None:
+        """Run `velocity` as a torch.compile graph from now on (compiled at its first call per shape): the
+        sampler's 20 small steps cost about a third less on CPUs. The weights must not change afterwards."""
+        self.velocity = torch.compile(self.velocity, fullgraph=True, dynamic=False)
+
     @torch.no_grad()
     def sample(self, points: torch.Tensor, affordance: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
                count: int, steps: int | None = None, generator: torch.Generator | None = None,

@@ -12,6 +12,11 @@ L_spen        the hand's self-penetration; L_joint: distance outside the joint l
 L_table       sum of depths of the hand's collision spheres below the table plane (z = table_z + margin)
 The penetration term looks at the cloud points nearest each hand (re-picked every 25 iterations).
 All grasps of a request are optimised together as one batch with Adam.
+With `compiled`, each step's loss and gradient and each re-pick run as torch.compile (inductor) graphs: on 2
+CPU cores 200 steps take about 0.45 s instead of 1.2 s, after a first call that compiles for about 40 s (again
+for a new batch size; the compiled code is cached on disk). The terms are the same ones by plain autograd; the
+loss and gradient agree with the eager path's to about 1e-4 of their size (float sums in another order). Over
+200 steps that can flip a choice of nearest points, so a grasp may end a few millimetres elsewhere.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ import torch
 
 from afforddex_core.geometry.torch_rotations import matrix_to_rot6d, rot6d_to_matrix
 from afforddex_core.grasp.adam_steps import AdamSteps
-from afforddex_core.hand.model import HandModel, HandPose
+from afforddex_core.hand.model import HandModel, HandPose, ShapeCandidates
 
 
 @dataclass(frozen=True)
@@ -52,6 +57,7 @@ class OptimizeConfig:
     refresh_every: int = 25  # iterations between re-picking those points and shapes
     area_points: int = 384  # the affordance area is farthest-point thinned to this many points
     area_candidates: int = 12  # area points per contact candidate, its nearest at the last refresh
+    compiled: bool = False  # run each step as a torch.compile graph (see the module's docstring)
 
 
 @dataclass
@@ -79,22 +85,16 @@ class _NearCloud:
     def __init__(self, hand: HandModel, cloud: torch.Tensor, area: torch.Tensor, cfg: OptimizeConfig) -> None:
         self.hand, self.cloud, self.area, self.cfg = hand, cloud, area, cfg
 
-    def refresh(self, pose: HandPose) -> None:
-        with torch.no_grad():
-            if self.area.shape[0]:
-                contacts, _ = self.hand.contact_candidates(pose)
-                k = min(self.cfg.area_candidates, self.area.shape[0])
-                sq = ((contacts * contacts).sum(-1, keepdim=True) + (self.area * self.area).sum(-1)
-                      - 2.0 * contacts @ self.area.T)
-                self.area_near = self.area[sq.topk(k, dim=-1, largest=False).indices]  # (B, K, k, 3)
-            spheres, radii = self.hand.penetration_spheres(pose)  # a cheap proxy of the hand's volume
-            gap = (torch.cdist(self.cloud[None].expand(pose.batch, -1, -1), spheres) - radii).amin(-1)
-            k = min(self.cfg.near_points, self.cloud.shape[0])
-            self.points = self.cloud[gap.topk(k, dim=-1, largest=False).indices]  # (B, k, 3)
-            self.candidates = self.hand.nearest_shapes(pose, self.points, self.cfg.shape_candidates)
+    def refresh(self, r6: torch.Tensor, t: torch.Tensor, q: torch.Tensor) -> None:
+        """Re-pick at the pose (r6, t, q)."""
+        pick = _compiled_pick if self.cfg.compiled else _pick
+        area_near, self.points, shapes, kind, size = pick(self.hand, self.cloud, self.area, r6, t, q, self.cfg)
+        self.candidates = ShapeCandidates(shapes, kind, size)
+        if area_near is not None:
+            self.area_near = area_near
 
-    def penetration(self, pose: HandPose) -> torch.Tensor:
-        return self.hand.penetration_near(pose, self.points, self.candidates)
+    def penetration(self, pose: HandPose, dense: bool = False) -> torch.Tensor:
+        return self.hand.penetration_near(pose, self.points, self.candidates, dense)
 
     def area_distance(self, contacts: torch.Tensor) -> torch.Tensor:
         """(B, K) distance of each contact candidate (B, K, 3) to the affordance area (+inf when empty)."""
@@ -104,6 +104,30 @@ class _NearCloud:
             pick = (contacts[:, :, None] - self.area_near).norm(dim=-1).argmin(dim=-1)
         nearest = torch.gather(self.area_near, 2, pick[:, :, None, None].expand(-1, -1, 1, 3))[:, :, 0]
         return (contacts - nearest).norm(dim=-1)
+
+
+@torch.no_grad()
+def _pick(hand: HandModel, cloud: torch.Tensor, area: torch.Tensor, r6: torch.Tensor, t: torch.Tensor,
+          q: torch.Tensor, cfg: OptimizeConfig) -> tuple[torch.Tensor | None, ...]:
+    """What _NearCloud.refresh keeps: (area points nearest each contact candidate (B, K, k, 3) or None for an
+    empty area, cloud points nearest each hand (B, n, 3), their candidate shapes' indices, kinds and sizes)."""
+    pose = hand.forward_unchecked(rot6d_to_matrix(r6), t, q)
+    area_near = None
+    if area.shape[0]:
+        contacts, _ = hand.contact_candidates(pose)
+        k = min(cfg.area_candidates, area.shape[0])
+        sq = (contacts * contacts).sum(-1, keepdim=True) + (area * area).sum(-1) - 2.0 * contacts @ area.T
+        area_near = area[sq.topk(k, dim=-1, largest=False).indices]
+    spheres, radii = hand.penetration_spheres(pose)  # a cheap proxy of the hand's volume
+    gap = (torch.cdist(cloud[None].expand(pose.batch, -1, -1), spheres) - radii).amin(-1)
+    points = cloud[gap.topk(min(cfg.near_points, cloud.shape[0]), dim=-1, largest=False).indices]
+    cand = hand.nearest_shapes(pose, points, cfg.shape_candidates)
+    return area_near, points, cand.shapes, cand.kind, cand.size
+
+
+# compiled for the first request's sizes; the affordance area's size changes between requests, and a second
+# size makes torch.compile recompile once with that size symbolic
+_compiled_pick = torch.compile(_pick)
 
 
 @dataclass
@@ -123,15 +147,18 @@ def _thin(area: torch.Tensor, count: int) -> torch.Tensor:
     return area[torch.as_tensor(idx.astype(np.int64), device=area.device)]
 
 
-def loss_terms(hand: HandModel, pose: HandPose, near: _NearCloud, coarse: _Coarse, cfg: OptimizeConfig) -> dict[str, torch.Tensor]:
+def loss_terms(hand: HandModel, pose: HandPose, near: _NearCloud, coarse: _Coarse, cfg: OptimizeConfig,
+               dense: bool = False) -> dict[str, torch.Tensor]:
+    """The terms (B,) each and their weighted "total". dense: the penetration terms by plain autograd over
+    every pair (what torch.compile traces) instead of the backward passes that visit penetrating pairs only."""
     contacts, tips, spheres = hand.body_points(pose)
     d_now = near.area_distance(contacts)
     pulled = coarse.contact_near | (d_now < cfg.tau1)
     terms = {
         "aff_dist": torch.where(pulled, d_now, torch.zeros_like(d_now)).sum(-1) / d_now.shape[-1],
         "aff_finger": ((tips - coarse.tips).norm(dim=-1) * coarse.tip_near).sum(-1),
-        "pen": near.penetration(pose).sum(-1),
-        "spen": hand.self_penetration(pose, spheres),
+        "pen": near.penetration(pose, dense).sum(-1),
+        "spen": hand.self_penetration_dense(spheres) if dense else hand.self_penetration(pose, spheres),
         "joint": hand.joint_limit_penalty_unchecked(pose.joints),
     }
     if cfg.table_z is not None:
@@ -139,6 +166,17 @@ def loss_terms(hand: HandModel, pose: HandPose, near: _NearCloud, coarse: _Coars
         terms["table"] = torch.relu(cfg.table_z + cfg.table_margin - bottom).sum(-1)
     terms["total"] = sum(getattr(cfg, k) * v for k, v in terms.items())
     return terms
+
+
+def _step_total(hand: HandModel, r6: torch.Tensor, t: torch.Tensor, q: torch.Tensor, near: _NearCloud,
+                coarse: _Coarse, cfg: OptimizeConfig, dense: bool) -> torch.Tensor:
+    """The batch's summed loss at the pose (r6, t, q): what each step differentiates."""
+    pose = hand.forward_unchecked(rot6d_to_matrix(r6), t, q)  # checked by optimize_grasps' first forward
+    return loss_terms(hand, pose, near, coarse, cfg, dense)["total"].sum()
+
+
+# compiled at its first call, per shape (dynamic=False: no slower shape-generic code)
+_compiled_step_total = torch.compile(_step_total, fullgraph=True, dynamic=False)
 
 
 def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.Tensor, joints: torch.Tensor,
@@ -164,16 +202,16 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
     q = joints.to(dt).clone().requires_grad_(True)
     adam = AdamSteps([t, r6, q], [cfg.lr_translation, cfg.lr_rotation, cfg.lr_joints])
     near = _NearCloud(hand, cloud, area, cfg)
+    step_total = _compiled_step_total if cfg.compiled else _step_total
     for i in range(cfg.iterations):
-        pose = hand.forward_unchecked(rot6d_to_matrix(r6), t, q)  # checked by the first forward above
         if i % cfg.refresh_every == 0:
-            near.refresh(pose)
-        terms = loss_terms(hand, pose, near, coarse, cfg)
-        adam.step(torch.autograd.grad(terms["total"].sum(), [t, r6, q]))
+            near.refresh(r6, t, q)
+        total = step_total(hand, r6, t, q, near, coarse, cfg, cfg.compiled)
+        adam.step(torch.autograd.grad(total, [t, r6, q]))
     with torch.no_grad():
         q_final = torch.maximum(torch.minimum(q, hand.upper), hand.lower)
         rot = rot6d_to_matrix(r6)
         pose = hand.forward(rot, t, q_final)
-        near.refresh(pose)
+        near.refresh(r6, t, q_final)
         terms = loss_terms(hand, pose, near, coarse, cfg)
     return OptimizedGrasps(rot.detach(), t.detach(), q_final.detach(), {k: v.detach() for k, v in terms.items()})

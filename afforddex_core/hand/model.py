@@ -209,7 +209,7 @@ class HandModel:
         for i, s in enumerate(self.shapes):
             sizes[i, : len(s.size)] = s.size
         kinds = np.array([s.kind for s in self.shapes])
-        self.shape_kinds = tuple(sorted(set(kinds)))
+        self.shape_kinds = tuple(str(k) for k in sorted(set(kinds)))  # str, not numpy str: torch.compile traces it
         self.shape_kind = torch.tensor([self.shape_kinds.index(k) for k in kinds], device=self.device)
         self.shape_size = self._tensor(sizes)
         self._shape_kind_tables = [(k, torch.as_tensor(kinds == k, device=self.device),
@@ -312,6 +312,13 @@ class HandModel:
             centres, _ = self.penetration_spheres(pose)
         return SphereOverlap.apply(centres, self._pair_reach, *self.sphere_pairs)
 
+    def self_penetration_dense(self, centres: torch.Tensor) -> torch.Tensor:
+        """self_penetration() of sphere centres (B, S, 3) by plain autograd over every pair: the same values,
+        and a graph that torch.compile can trace (SphereOverlap's backward picks pairs by data)."""
+        i, j = self.sphere_pairs
+        diff = centres.index_select(1, i) - centres.index_select(1, j)
+        return torch.relu(self._pair_reach - diff.norm(dim=-1)).sum(-1)
+
     def joint_limit_penalty(self, joints: torch.Tensor) -> torch.Tensor:
         """(B,) sum of how far (rad) each joint lies outside its limits."""
         return self.joint_limit_penalty_unchecked(self._check(joints, f"joints of {self.name}", (self.n_dofs,)))
@@ -390,9 +397,13 @@ class HandModel:
         return pair_signed_distance(m, points.to(self.dtype)[:, :, None], cand.kind, cand.size,
                                     self.shape_kinds).min(dim=-1).values
 
-    def penetration_near(self, pose: HandPose, points: torch.Tensor, cand: ShapeCandidates) -> torch.Tensor:
+    def penetration_near(self, pose: HandPose, points: torch.Tensor, cand: ShapeCandidates,
+                         dense: bool = False) -> torch.Tensor:
         """relu(-signed_distance_near): how deep (B, N) each point lies inside the hand, by the same values;
-        its backward pass visits only the points inside (active_backward.NearPenetration). For optimisation."""
+        its backward pass visits only the points inside (active_backward.NearPenetration). For optimisation.
+        dense: plain autograd over every pair instead, a graph that torch.compile can trace."""
+        if dense:
+            return torch.relu(-self.signed_distance_near(pose, points, cand))
         rows = self._candidate_rows(pose, points, cand)
         return NearPenetration.apply(self._shape_table(pose), points.to(self.dtype), rows, cand.kind, cand.size,
                                      self.shape_kinds)
