@@ -197,6 +197,15 @@ class GraspPlanner:
         return self.afm.predict(pts, text, direction, self.config.afm_steps, gen,
                                 normals=self.afm.cloud_normals(pts))[0].cpu().numpy()
 
+    def warm_up(self, num_grasps: int = 0) -> float:
+        """Plan once on a catalogue mug; returns the seconds taken. A compiled planner compiles for that grasp
+        count now instead of at its first request."""
+        from afforddex_core.planner_benchmark import mug_cloud
+
+        start = time.perf_counter()
+        self.plan(mug_cloud(self.config.afm_points, 0), command="use the mug by its handle", num_grasps=num_grasps)
+        return time.perf_counter() - start
+
     # ----- the facade -----
     def plan(self, cloud: np.ndarray, instruction: Instruction | None = None, command: str | None = None,
              num_grasps: int = 0, world_from_camera: np.ndarray | None = None, image=None) -> PlanResult:

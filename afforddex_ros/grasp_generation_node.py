@@ -75,8 +75,8 @@ class GraspGenerationNode(Node):
                             "How far above the table top the hand's collision spheres stay (m)", low=0.0, high=0.1)
         compiled = declare(self, "compile", False,
                            "torch.compile the GFM's network and the optimisation's steps: about 0.6 s less per "
-                           "request on 2 CPU cores; the first request (and the first of each new grasp count) "
-                           "compiles for about a minute")
+                           "request on 2 CPU cores; the node compiles for num_grasps at start (about a minute; the "
+                           "first request of another grasp count compiles again)")
         cfg = dataclasses.replace(cfg, compiled=compiled, optimize=dataclasses.replace(
             cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
         reach = None
@@ -98,15 +98,27 @@ class GraspGenerationNode(Node):
                                              context=self.context)
         self.client_executor = SingleThreadedExecutor(context=self.context)
         self.client_executor.add_node(self.client_node)
-        self.client_thread = threading.Thread(target=self.client_executor.spin, daemon=True)
+        self.client_thread = threading.Thread(target=self._spin_clients, daemon=True)
         self.client_thread.start()
         self.intention = self.client_node.create_client(ParseIntention, intention)
         self.affordance = self.client_node.create_client(GenerateAffordance, affordance)
         self.markers = self.create_publisher(MarkerArray, "/afforddex/grasp_markers", LATCHED)
         self.affordance_pub = self.create_publisher(PointCloud2, "/afforddex/affordance", LATCHED)
+        if compiled:  # before the service is up: its first request would otherwise wait for the compiler
+            self.get_logger().info(f"compiling the planner for {cfg.num_grasps} grasps (about a minute at first; "
+                                   "torch's compile cache makes a restart faster)")
+            self.get_logger().info(f"compiled in {self.planner.warm_up(cfg.num_grasps):.0f} s")
         self.create_service(PlanGrasp, service, self.on_plan, callback_group=group)
         self.get_logger().info(f"grasp_generation ready: service {service} (GFM {cfg.gfm_steps} steps, "
                                f"{iterations} optimisation iterations)")
+
+    def _spin_clients(self) -> None:
+        try:
+            self.client_executor.spin()
+        except Exception:
+            if self.context.ok():
+                raise
+            # SIGTERM shut the context down under the wait (rclpy's signal handler): the node is going anyway
 
     def destroy_node(self) -> None:
         self.client_executor.shutdown(timeout_sec=2.0)

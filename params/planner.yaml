@@ -17,7 +17,7 @@ grasp_generation:
     gfm_steps: 20
     num_grasps: 8
     optimize_iterations: 200
-    compile: false  # true: torch.compile the GFM and the optimisation (~0.6 s less a request; first compiles ~1 min)
+    compile: false  # true: torch.compile the GFM and the optimisation (~0.6 s less a request; ~1 min at start)
     use_table: true
     table_clearance: 0.003
     check_reachability: true  # IK of each grasp and its pre-grasp (base_pose, approach_distance: robot.yaml)

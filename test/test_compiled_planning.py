@@ -1,46 +1,32 @@
 """The compiled planner (PlannerConfig.compiled: the GFM's network and the optimisation's steps run as
-torch.compile graphs) plans what the eager one plans. Compiling takes about a minute here, once per test run."""
+torch.compile graphs): its dense terms are the eager path's, and grasp_generation with compile: true compiles
+before its service comes up and then plans what the eager planner plans. Compiling takes about a minute."""
 
 from __future__ import annotations
 
 import dataclasses
 
 import numpy as np
-import pytest
 import torch
 
 from afforddex_core.grasp import optimize
 from afforddex_core.planner import GraspPlanner, PlannerConfig
 from afforddex_core.planner_benchmark import mug_cloud
+from afforddex_msgs.srv import PlanGrasp
+from afforddex_ros.pointcloud import to_pointcloud2
+from ros_fixtures import driver
 
 
-@pytest.fixture(scope="module")
-def planners() -> tuple[GraspPlanner, GraspPlanner]:
-    cfg = PlannerConfig(num_grasps=2)
-    cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=10))
-    return GraspPlanner(config=cfg), GraspPlanner(config=dataclasses.replace(cfg, compiled=True))
+def _eager_planner(grasps: int, iterations: int) -> GraspPlanner:
+    cfg = PlannerConfig(num_grasps=grasps)
+    return GraspPlanner(config=dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize,
+                                                                                     iterations=iterations)))
 
 
-def test_the_compiled_planner_gives_the_eager_planners_grasps(planners):
-    eager, compiled = planners
-    assert compiled.config.optimize.compiled and not eager.config.optimize.compiled
-    cloud = mug_cloud(4096, 1)
-    a = eager.plan(cloud, command="use the mug by its handle")
-    b = compiled.plan(cloud, command="use the mug by its handle")
-    assert a.success and b.success, (a.message, b.message)
-    assert len(a.grasps) == len(b.grasps) == 2
-    # in 10 steps the two float paths stay together; over 200 a choice of nearest points can flip
-    for ga in a.grasps:
-        gb = min(b.grasps, key=lambda g: np.abs(g.grasp.translation - ga.grasp.translation).max())
-        assert np.abs(gb.grasp.translation - ga.grasp.translation).max() < 2e-4
-        assert np.abs(gb.grasp.joints - ga.grasp.joints).max() < 2e-3
-        assert abs(gb.max_penetration - ga.max_penetration) < 2e-4
-
-
-def test_the_compiled_step_has_the_eager_steps_loss_and_gradient(planners):
-    """At two poses (the batch size the planners compiled for): the dense terms that the compiled graph fuses
-    against the eager path's sparse backward."""
-    eager, _ = planners
+def test_the_dense_terms_are_the_sparse_ones():
+    """At two poses: the terms traced for torch.compile (plain autograd over every pair) against the eager
+    path's backward passes that visit penetrating pairs only: the same loss and gradient."""
+    eager = _eager_planner(2, 10)
     hand, cfg = eager.hand, eager.config.optimize
     cloud = torch.from_numpy(mug_cloud(2048, 2))
     affordance = (cloud[:, 2] > 0.05).float()  # the mug's upper part
@@ -60,11 +46,33 @@ def test_the_compiled_step_has_the_eager_steps_loss_and_gradient(planners):
     near = optimize._NearCloud(hand, cloud, area, cfg)
     near.refresh(r6, t, q)
     values = {}
-    for name, step, dense in (("eager", optimize._step_total, False),
-                              ("compiled", optimize._compiled_step_total, True)):
-        total = step(hand, r6, t, q, near, coarse, cfg, dense)
-        values[name] = (total.detach(), *torch.autograd.grad(total, [t, r6, q]))
-    assert float(values["eager"][0]) > 0.0  # the poses penetrate the mug: the terms are live
-    # float32 sums in another order: the gradients (hundreds) agree to about 1e-4 of their size
-    for name, x, y in zip(("loss", "d/dt", "d/dr6", "d/dq"), values["eager"], values["compiled"], strict=False):
-        assert float((y - x).norm()) <= 1e-3 * float(x.norm()), (name, x, y)
+    for dense in (False, True):
+        total = optimize._step_total(hand, r6, t, q, near, coarse, cfg, dense)
+        values[dense] = (total.detach(), *torch.autograd.grad(total, [t, r6, q]))
+    assert float(values[False][0]) > 10.0  # the poses penetrate the mug: the penetration terms are live
+    # float32 sums in another order: the gradients (hundreds) agree to far better than 1e-4 of their size
+    for name, x, y in zip(("loss", "d/dt", "d/dr6", "d/dq"), values[False], values[True], strict=True):
+        assert float((y - x).norm()) <= 1e-4 * float(x.norm()), (name, x, y)
+
+
+def test_the_compiled_node_plans_what_the_eager_planner_plans(probe, launch):
+    node = launch([driver("grasp_generation", compile=True, num_grasps=2, optimize_iterations=10,
+                          check_reachability=False)], name="compiled_node")
+    cloud = mug_cloud(4096, 1)
+    request = PlanGrasp.Request(command="use the mug by its handle", num_grasps=0)
+    request.cloud = to_pointcloud2({"xyz": cloud}, "world")
+    reply = probe.call(PlanGrasp, "/afforddex/plan_grasp", request, timeout=300, attempts=1)
+    assert reply.success, reply.message
+    log = node.output()
+    assert log.index("compiling the planner for 2 grasps") < log.index("compiled in") < log.index("grasp_generation ready")
+    optimize_s = reply.stage_seconds[list(reply.stage_names).index("optimize")]
+    print(f"node: {log[log.index('compiled in'):].splitlines()[0]}; its first request's optimisation {optimize_s:.2f} s")
+    eager = _eager_planner(2, 10).plan(cloud, command="use the mug by its handle")
+    assert eager.success and len(reply.grasps) == len(eager.grasps) == 2
+    # in 10 steps the two float paths stay together (over 200 a choice of nearest points can flip)
+    for g in reply.grasps:
+        p = g.wrist_pose.position
+        joints = np.asarray(g.joint_positions)
+        nearest = min(eager.grasps, key=lambda e: np.abs(e.grasp.translation - [p.x, p.y, p.z]).max())
+        assert np.abs(nearest.grasp.translation - [p.x, p.y, p.z]).max() < 2e-4
+        assert np.abs(nearest.grasp.joints - joints).max() < 2e-3
