@@ -17,48 +17,42 @@ from afforddex_ros.action_client import ThreadSafeActionClient
 from ros_fixtures import wait_for
 
 
-class SlowReturningHandle:
-    """The client's C handle, but each goal send returns only 0.3 s after the request went out: time for the
-    executor to take the reply before the client has recorded the request."""
+class _WrappedHandle:
+    """The client's C handle, passed through but for what a subclass changes."""
 
     def __init__(self, handle: Any) -> None:
         self._handle = handle
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._handle, name)
+
+    def __enter__(self) -> Any:
+        return self._handle.__enter__()
+
+    def __exit__(self, *exc: Any) -> None:
+        self._handle.__exit__(*exc)
+
+
+class SlowReturningHandle(_WrappedHandle):
+    """Each goal send returns only 0.3 s after the request went out: time for the executor to take the reply
+    before the client has recorded the request."""
 
     def send_goal_request(self, request: Any) -> int:
         sequence = self._handle.send_goal_request(request)
         time.sleep(0.3)
         return sequence
 
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._handle, name)
 
-    def __enter__(self) -> Any:
-        return self._handle.__enter__()
+class FirstResultRequestLost(_WrappedHandle):
+    """The first get-result request never leaves: as if it or its reply were lost."""
 
-    def __exit__(self, *exc: Any) -> None:
-        self._handle.__exit__(*exc)
-
-class FirstResultRequestLost:
-    """The client's C handle, but the first get-result request never leaves: as if it or its reply were lost."""
-
-    def __init__(self, handle: Any) -> None:
-        self._handle = handle
-        self.lost = 0
+    lost = 0
 
     def send_result_request(self, request: Any) -> int:
         if not self.lost:
             self.lost = 1
             return -12345  # a sequence number no reply will carry
         return self._handle.send_result_request(request)
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._handle, name)
-
-    def __enter__(self) -> Any:
-        return self._handle.__enter__()
-
-    def __exit__(self, *exc: Any) -> None:
-        self._handle.__exit__(*exc)
 
 
 @pytest.fixture
