@@ -116,8 +116,8 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     light = HandModel(dataclasses.replace(hand_cfg, surface_points=512))
     dense = HandModel(hand_cfg)
     coder = GraspCoder(light.lower, light.upper)
-    ocfg = dataclasses.replace(optimize or OptimizeConfig(), iterations=cfg.iterations,
-                               compiled=cfg.compiled or (optimize or OptimizeConfig()).compiled)
+    base = optimize or OptimizeConfig()
+    ocfg = dataclasses.replace(base, iterations=cfg.iterations, compiled=cfg.compiled or base.compiled)
     if cfg.compiled:
         for net in nets.values():
             net.compile_velocity()
