@@ -27,7 +27,8 @@ def _without_nproc(argv: list[str]) -> list[str]:
 def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int, points: int, lr: float,
          lr_min: float, weight_decay: float, seed: int, workers: int, limit: int, device: str, resume: bool,
          nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
-         objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False) -> None:
+         objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
+         mask_category: bool = False) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -46,7 +47,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           batch=batch or d["batch"], points=points or d["points"], lr=lr, lr_min=lr_min,
                           weight_decay=weight_decay, seed=seed, workers=workers, limit=limit, device=device,
                           use_affordance=use_affordance, target=target, objective=objective,
-                          penetration_loss=penetration_loss, normals=normals)
+                          penetration_loss=penetration_loss, normals=normals, mask_category=mask_category)
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -88,6 +89,8 @@ def train(
                                            "(the ablation; 0 = none, the paper's choice)"),
     normals: bool = typer.Option(False, help="AFM only: the cloud's normals as point features (a trial, "
                                  "docs/models.md; the planner estimates them from the cloud for such a model)"),
+    mask_category: bool = typer.Option(False, help="AFM only: sentences with the category named 'the object', "
+                                       "so an unseen category's name is no new input (the planner masks it too)"),
 ) -> None:
     """Train AFM, GFM or the evaluator on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
@@ -100,4 +103,4 @@ def train(
         raise typer.Exit(2)
     _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
-         objective=objective, penetration_loss=penetration_loss, normals=normals)
+         objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category)

@@ -178,15 +178,17 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
                                 torch.zeros(1, 6), 2, 5, sampler=sampler)
             assert x.shape == (2, 25) and torch.isfinite(x).all()
     afm = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm_part"), split="close_set", epochs=1,
-                      batch=8, points=256, val_items=8, target="part", normals=True)  # normals: a trial option
+                      batch=8, points=256, val_items=8, target="part", normals=True, mask_category=True)
     assert np.isfinite(train(afm, log=lambda _: None)["train_loss"])
-    assert load_model(tmp_path / "afm_part" / "model.pt")[0].cfg.normals
+    part_afm = load_model(tmp_path / "afm_part" / "model.pt")[0]
+    assert part_afm.cfg.normals and part_afm.cfg.mask_category
+    assert part_afm.sentence_for("hold the mug from above", "mug") == "hold the object from above"
     assert "part map instead of the affordance" in write_card(tmp_path / "afm_part", "afforddex train afm").read_text()
     with pytest.raises(ValueError, match="GFM options"):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    with pytest.raises(ValueError, match="normals is an AFM option"):
+    with pytest.raises(ValueError, match="normals and mask_category are AFM options"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
 
 
@@ -197,3 +199,20 @@ def test_validation_items_spread_over_the_whole_validation_set():
     assert idx == [0, 250, 500, 749, 999]  # evenly from first to last: every object's items, not a few scenes'
     assert Task.validation_indices(None, 3, 256) == [0, 1, 2]
     assert Task.subset_indices(None, 1000, 5) == [0, 1, 2, 3, 4]  # --limit still takes the first items
+
+
+def test_masked_training_items_never_name_their_category(tiny):
+    from afforddex_core.training.data import AffordanceItems
+
+    objects = {s["object"] for s in __import__("json").loads((tiny / "index.json").read_text())}
+    plain, masked = AffordanceItems(tiny, objects, 64), AffordanceItems(tiny, objects, 64, masked=True)
+    assert len(plain) == len(masked) > 0
+    for i in range(0, len(plain), max(1, len(plain) // 20)):
+        name = plain.items[i][0]
+        category = load_scene(str(tiny / "scenes" / f"{name}.npz"))["meta"]["category"]
+        a, b = plain[i]["text"], masked[i]["text"]
+        assert f"the {category}" in a and f"the {category}" not in b and "the object" in b
+        assert b == a.replace(f"the {category}", "the object")
+        assert torch.equal(plain[i]["affordance"], masked[i]["affordance"])
+    cats = {load_scene(str(tiny / "scenes" / f"{s['scene']}.npz"))["meta"]["category"] for s in plain.scenes}
+    assert not any(f"the {c}" in s for s in masked.sentences() for c in cats)

@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field, replace
 import torch
 from torch import nn
 
+from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
@@ -40,6 +41,7 @@ class AFMConfig:
     subsets: int = 4
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
     normals: bool = False  # the cloud's normals as PointNet++ point features
+    mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -58,6 +60,10 @@ class AffordanceFlow(nn.Module):
         self.time = TimeEmbedding(cfg.dim)
         self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads)
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
+
+    def sentence_for(self, sentence: str, category: str | None) -> str:
+        """The sentence as this AFM was trained to read it: with the category masked for a masked AFM."""
+        return mask_category(sentence, category) if self.cfg.mask_category else sentence
 
     def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
         """What `predict` wants as `normals` for clouds (B, N, 3): None for an AFM without them, else each cloud's

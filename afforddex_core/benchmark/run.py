@@ -144,6 +144,9 @@ class Benchmark:
         if source == GROUND_TRUTH:
             return torch.from_numpy(case.target("affordance")[0])
         afm = self.models[source]
+        sentence = afm.sentence_for(case.sentence, case.category)
+        if sentence != case.sentence:
+            text = self.text.encode([sentence])
         pred = afm.predict(case.points, text, case.direction, self.cfg.afm_steps,
                            _generator(self.cfg.seed, index, source), normals=afm.cloud_normals(case.points))[0]
         iou = self.ious.setdefault(source, {"affordance": [], "own": []})

@@ -133,8 +133,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         normals = afm.cloud_normals(pts)  # as the planner makes them
         # affordance IoU: one sentence per group
         for g, group in enumerate(meta["groups"]):
-            sentence = group["sentences"][0]
-            feats = text.encode([sentence])
+            feats = text.encode([afm.sentence_for(group["sentences"][0], meta["category"])])
             pred = afm.predict(pts, feats, direction_one_hot(group["direction"])[None], cfg.afm_steps, gen,
                                cfg.afm_temperature, normals)[0]
             gt = torch.from_numpy(z["affordance"][g].astype(np.float32))[None]
@@ -150,7 +149,9 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                        for h in meta["groups"]]
             features.add(GROUND_TRUTH, entries[g], *case.gt_grasps(cfg.grasps), pts[0])
         feats, onehot = text.encode([group["sentences"][0]]), case.direction
-        affordance = afm.predict(pts, feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature, normals)[0]
+        afm_sentence = afm.sentence_for(group["sentences"][0], meta["category"])
+        afm_feats = feats if afm_sentence == group["sentences"][0] else text.encode([afm_sentence])
+        affordance = afm.predict(pts, afm_feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature, normals)[0]
         idx = np.round(np.linspace(0, pts.shape[1] - 1, 512)).astype(int)
         for name, net in nets.items():
             with torch.no_grad():

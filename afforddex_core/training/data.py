@@ -17,6 +17,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
 
@@ -59,8 +60,9 @@ def target_map(z: dict, target: str, group: int, grasp: int | None) -> np.ndarra
 
 class _Scenes(Dataset):
     def __init__(self, root: Path, objects: set[str], points: int, seed: int = 0, fixed: bool = False,
-                 target: str = "affordance") -> None:
+                 target: str = "affordance", masked: bool = False) -> None:
         self.root, self.points, self.seed, self.fixed, self.target = Path(root), points, seed, fixed, target
+        self.masked = masked  # the category's name masked in every sentence (category_mask)
         index = json.loads((self.root / "index.json").read_text())
         self.scenes = [s for s in index if s["object"] in objects]
         self.items = [item for s in self.scenes for item in self._items(s)]
@@ -75,11 +77,18 @@ class _Scenes(Dataset):
     def _rng(self, i: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, i] if self.fixed else [self.seed, self.epoch, i])
 
+    def group_sentences(self, z: dict, group: int) -> list[str]:
+        """The sentences of a scene's group, as the model reads them."""
+        meta = z["meta"]
+        sentences = meta["groups"][group]["sentences"]
+        return [mask_category(s, meta["category"]) for s in sentences] if self.masked else list(sentences)
+
     def sentences(self) -> list[str]:
         out = []
         for s in self.scenes:
-            for g in self._scene(s["scene"])["meta"]["groups"]:
-                out += g["sentences"]
+            z = self._scene(s["scene"])
+            for g in range(len(z["meta"]["groups"])):
+                out += self.group_sentences(z, g)
         return out
 
     def __len__(self) -> int:
@@ -101,7 +110,7 @@ class AffordanceItems(_Scenes):
         grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
         return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(z["normals"][pick]),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
-                "text": group["sentences"][k], "direction": direction_one_hot(group["direction"])}
+                "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}
 
 
 class GraspItems(_Scenes):
@@ -116,7 +125,7 @@ class GraspItems(_Scenes):
         pick = (np.arange(self.points) * max(n // self.points, 1) + offset) % n
         g = int(z["grasp_group"][k])
         group = z["meta"]["groups"][g]
-        sentences = group["sentences"]
+        sentences = self.group_sentences(z, g)
         pose = torch.from_numpy(z["hand_pose"][k])
         return {"points": torch.from_numpy(z["points"][pick]),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, k)[pick]),
