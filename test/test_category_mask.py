@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
+
 import numpy as np
 import pytest
-import torch
 
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.planner import GraspPlanner
