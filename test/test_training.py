@@ -183,7 +183,8 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
     part_afm = load_model(tmp_path / "afm_part" / "model.pt")[0]
     assert part_afm.cfg.normals and part_afm.cfg.mask_category
     assert part_afm.sentence_for("hold the mug from above", "mug") == "hold the object from above"
-    assert "part map instead of the affordance" in write_card(tmp_path / "afm_part", "afforddex train afm").read_text()
+    card = write_card(tmp_path / "afm_part", "afforddex train afm").read_text()
+    assert "part map instead of the affordance" in card and "the category named 'the object'" in card
     with pytest.raises(ValueError, match="GFM options"):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):

@@ -22,6 +22,8 @@ def write_card(run: Path, command: str) -> Path:
         kind += f" ({cfg['objective'].upper()} instead of flow matching)"
     if cfg.get("normals") or ck.get("model_config", {}).get("normals"):
         kind += " (the cloud's normals as point features)"
+    if cfg.get("mask_category"):
+        kind += " (the category named 'the object' in its sentences)"
     if cfg.get("penetration_loss"):
         kind += f" (trained with a penetration loss, weight {cfg['penetration_loss']:g})"
     lines = [f"# {kind}: {run.name}", "",
