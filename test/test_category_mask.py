@@ -51,3 +51,12 @@ def test_the_planner_masks_the_category_for_a_masked_afm_only(masked):
     assert afm_sentence == ("use the object by contacting the handle" if masked else result.instruction.sentence)
     assert gfm_sentence == result.instruction.sentence  # the GFM was trained on the full sentences
     assert np.isfinite(result.affordance).all()
+
+
+def test_the_shipped_afm_was_trained_on_masked_sentences():
+    from afforddex_core.model_files import load_model, shipped_dir
+
+    afm = load_model(shipped_dir() / "afm.pt")[0]
+    assert afm.cfg.mask_category and afm.cfg.normals
+    assert afm.sentence_for("lift the teapot from the left by contacting the handle", "teapot") == \
+        "lift the object from the left by contacting the handle"
