@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -154,7 +155,7 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
     from afforddex_core.training.data import AffordanceItems, GraspItems
 
     torch.set_num_threads(2)
-    objects = {s["object"] for s in __import__("json").loads((tiny / "index.json").read_text())}
+    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
     grasp_items = GraspItems(tiny, objects, 256, target="contact")
     name, k = grasp_items.items[0]
     z = load_scene(str(tiny / "scenes" / f"{name}.npz"))
@@ -205,7 +206,7 @@ def test_validation_items_spread_over_the_whole_validation_set():
 def test_masked_training_items_never_name_their_category(tiny):
     from afforddex_core.training.data import AffordanceItems
 
-    objects = {s["object"] for s in __import__("json").loads((tiny / "index.json").read_text())}
+    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
     plain, masked = AffordanceItems(tiny, objects, 64), AffordanceItems(tiny, objects, 64, masked=True)
     assert len(plain) == len(masked) > 0
     for i in range(0, len(plain), max(1, len(plain) // 20)):

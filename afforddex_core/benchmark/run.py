@@ -137,16 +137,14 @@ class Benchmark:
         self.tallies = {k: _Tally() for k in [*REFERENCES, *(m.key for m in self.methods)]}
         self.ious: dict[str, dict[str, list[float]]] = {}
 
-    def _map(self, source: str | None, case: Case, index: int, text: torch.Tensor) -> torch.Tensor:
+    def _map(self, source: str | None, case: Case, index: int) -> torch.Tensor:
         n = case.points.shape[1]
         if source is None:
             return torch.zeros(n)
         if source == GROUND_TRUTH:
             return torch.from_numpy(case.target("affordance")[0])
         afm = self.models[source]
-        sentence = afm.sentence_for(case.sentence, case.category)
-        if sentence != case.sentence:
-            text = self.text.encode([sentence])
+        text = self.text.encode([afm.sentence_for(case.sentence, case.category)])  # cached per string
         pred = afm.predict(case.points, text, case.direction, self.cfg.afm_steps,
                            _generator(self.cfg.seed, index, source), normals=afm.cloud_normals(case.points))[0]
         iou = self.ious.setdefault(source, {"affordance": [], "own": []})
@@ -168,7 +166,7 @@ class Benchmark:
         self.tallies["ground_truth"].add(score(case, gt, self.dense, self.light), 0.0)
         self.features.add(FEATURE_GT, entry, *gt, case.points[0])
         self._add("random", case, entry, random_grasps(case, self.light, self.cfg.grasps, self.cfg.seed + index), 0.0)
-        maps = {src: self._map(src, case, index, text) for src in dict.fromkeys(m.maps for m in self.methods)}
+        maps = {src: self._map(src, case, index) for src in dict.fromkeys(m.maps for m in self.methods)}
         idx = torch.linspace(0, case.points.shape[1] - 1, 512).round().long()
         for key in dict.fromkeys(m.sample_key() for m in self.methods):
             source, gfm_key, sampler = key

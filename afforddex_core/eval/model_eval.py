@@ -149,8 +149,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                        for h in meta["groups"]]
             features.add(GROUND_TRUTH, entries[g], *case.gt_grasps(cfg.grasps), pts[0])
         feats, onehot = text.encode([group["sentences"][0]]), case.direction
-        afm_sentence = afm.sentence_for(group["sentences"][0], meta["category"])
-        afm_feats = feats if afm_sentence == group["sentences"][0] else text.encode([afm_sentence])
+        afm_feats = text.encode([afm.sentence_for(group["sentences"][0], meta["category"])])  # cached per string
         affordance = afm.predict(pts, afm_feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature, normals)[0]
         idx = np.round(np.linspace(0, pts.shape[1] - 1, 512)).astype(int)
         for name, net in nets.items():
