@@ -1,4 +1,4 @@
-"""Trained models: load AFM, GFM and evaluator checkpoints, and find the shipped ones.
+"""Trained models: load AFM (or AFM ensemble), GFM and evaluator checkpoints, and find the shipped ones.
 
 The shipped checkpoints live in afforddex_core/checkpoints/<hand>_<split>/ (afm.pt, gfm.pt,
 gfm_language_only.pt, evaluator.pt, each with a model card); a user's own come from `afforddex train`.
@@ -12,6 +12,7 @@ from pathlib import Path
 import torch
 
 from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
+from afforddex_core.affordance.ensemble import AFMEnsemble
 from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
 from afforddex_core.nn.pointnet2 import PointNet2Config, SAScale
@@ -32,12 +33,15 @@ def _pointnet(d: dict) -> PointNet2Config:
 
 
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[torch.nn.Module, dict]:
-    """(model in eval mode, checkpoint metadata) of an AFM, GFM or evaluator checkpoint (model.pt or last.pt)."""
+    """(model in eval mode, checkpoint metadata) of an AFM (or AFM ensemble), GFM or evaluator checkpoint
+    (model.pt or last.pt)."""
     ck = checkpoint.load(Path(path))
     cfg = dict(ck["model_config"])
     cfg["pointnet"] = _pointnet(cfg["pointnet"])
-    if ck["kind"] == "afm":
-        model: torch.nn.Module = AffordanceFlow(AFMConfig(**cfg))
+    if ck["kind"] == "afm" and "members" in ck:  # an ensemble (ensemble_file.py): one config, n weight sets
+        model: torch.nn.Module = AFMEnsemble([AffordanceFlow(AFMConfig(**cfg)) for _ in ck["members"]])
+    elif ck["kind"] == "afm":
+        model = AffordanceFlow(AFMConfig(**cfg))
     elif ck["kind"] == "gfm":
         model = GraspFlow(GFMConfig(**cfg))
     elif ck["kind"] == "evaluator":

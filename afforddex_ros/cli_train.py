@@ -104,3 +104,20 @@ def train(
     _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
          objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category)
+
+
+def ensemble_afm(
+    members: list[Path] = typer.Argument(..., help="two or more AFM model.pt files trained alike (e.g. seeds)"),
+    out: Path = typer.Option(..., help="ensemble checkpoint to write (an AFM checkpoint: --afm takes it)"),
+) -> None:
+    """Combine AFMs trained alike into one checkpoint whose maps are their average (same cost as one AFM)."""
+    from afforddex_core.training.cards import write_ensemble_card
+    from afforddex_core.training.ensemble_file import write_ensemble
+
+    try:
+        state = write_ensemble(members, out)
+    except (FileNotFoundError, ValueError) as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
+    card = write_ensemble_card(out, members, state, " ".join(["afforddex", *sys.argv[1:]]))
+    typer.echo(f"wrote {out} ({len(state['members'])} AFMs) and {card}")

@@ -17,6 +17,7 @@ import torch
 from torch import nn
 
 from afforddex_core.affordance.category_mask import mask_category
+from afforddex_core.affordance.subsets import predict_on_subsets
 from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
@@ -123,18 +124,4 @@ class AffordanceFlow(nn.Module):
         """(B, N) affordance for clouds of any size: sample() on `subsets` random subsets of `subset_points`
         points (all together in one batch), each subset's map spread to every point by its nearest subset
         point, averaged. A cloud of at most `subset_points` points is sampled directly."""
-        b, n, _ = points.shape
-        m, k = self.cfg.subset_points, self.cfg.subsets
-        if n <= m or k < 1:
-            return self.sample(points, text, direction, steps, generator, temperature, normals)
-        keys = torch.rand((b * k, n), generator=generator, device=points.device)
-        pick = keys.argsort(dim=-1)[:, :m]  # (B k, m) distinct random points per subset
-        clouds = points.repeat_interleave(k, dim=0)
-        subs = torch.gather(clouds, 1, pick[..., None].expand(-1, -1, 3))
-        sub_normals = None if normals is None else torch.gather(normals.repeat_interleave(k, dim=0), 1,
-                                                                pick[..., None].expand(-1, -1, 3))
-        maps = self.sample(subs, text.repeat_interleave(k, dim=0), direction.repeat_interleave(k, dim=0), steps,
-                           generator, temperature, sub_normals)
-        nearest = torch.cdist(clouds, subs).argmin(dim=-1)  # (B k, N)
-        return torch.gather(maps, 1, nearest).view(b, k, n).mean(dim=1)
-
+        return predict_on_subsets((self,), points, text, direction, steps, generator, temperature, normals)

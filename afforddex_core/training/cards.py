@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from collections.abc import Sequence
 from pathlib import Path
 
 from afforddex_core.training import checkpoint
@@ -42,6 +43,25 @@ def write_card(run: Path, command: str) -> Path:
     path = run / "card.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def write_ensemble_card(out: Path, members: Sequence[Path], state: dict, command: str) -> Path:
+    """The card of an AFM ensemble (`afforddex ensemble-afm`): its members' configs, schedules and metrics."""
+    cfg = state["train_config"]
+    lines = [f"# Affordance Flow Matching ensemble of {len(members)} AFMs: {out.stem}", "",
+             f"- data: `{cfg['data']}` (data sha1 `{state['data_hash'][:12]}`), split `{cfg['split']}`, "
+             f"hand {cfg['hand']}; the members' maps are averaged (each takes its share of the random subsets)",
+             f"- command: `{command}`",
+             f"- training time of the members together: {state['seconds'] / 60:.1f} min", "",
+             "| member | seed | epochs | final validation Point IoU (training's own) | training time (min) |",
+             "|---|---|---|---|---|"]
+    for path, m in zip(members, state["members"], strict=True):
+        iou = m.get("metrics", {}).get("val_point_iou", float("nan"))
+        lines.append(f"| `{path}` | {m['train_config']['seed']} | {m['train_config']['epochs']} | {_fmt(iou)} | "
+                     f"{float(m.get('seconds', 0.0)) / 60:.1f} |")
+    card = out.with_suffix(".md")
+    card.write_text("\n".join(lines + [""]))
+    return card
 
 
 def _fmt(v) -> str:

@@ -1,0 +1,64 @@
+"""AFM inference on clouds larger than the training clouds: random subsets of the training cloud size.
+
+The PointNet++ radii and neighbour counts hold at the training density, so a 4096-point cloud is seen as
+random 1024-point subsets (all in one batch per flow), each subset's map spread back to every point by its
+nearest subset point, and the maps averaged. With several flows (an ensemble of AFMs, `ensemble.py`) the
+subsets are dealt out among them in turn, so an ensemble costs about what one AFM does.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Protocol
+
+import torch
+
+
+class SubsetSampler(Protocol):
+    """What predict_on_subsets needs of an AFM: its config (subset_points, subsets) and its sampler."""
+
+    cfg: object
+
+    def sample(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None,
+               generator: torch.Generator | None, temperature: float | None,
+               normals: torch.Tensor | None) -> torch.Tensor: ...
+
+
+def subsets_per_flow(subsets: int, flows: int) -> int:
+    """Each flow's share of the subsets: all flows get as many, together at least `subsets`."""
+    return max(1, math.ceil(subsets / flows))
+
+
+@torch.no_grad()
+def predict_on_subsets(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.Tensor,
+                       direction: torch.Tensor, steps: int | None = None, generator: torch.Generator | None = None,
+                       temperature: float | None = None, normals: torch.Tensor | None = None) -> torch.Tensor:
+    """(B, N) affordance: the mean over `flows` of their maps on random subsets (see the module doc). The
+    first flow's config gives the subset size and count. A cloud of at most that size is sampled whole by
+    every flow."""
+    if not flows:
+        raise ValueError("predict_on_subsets needs at least one AFM")
+    b, n, _ = points.shape
+    m, k = flows[0].cfg.subset_points, flows[0].cfg.subsets
+    if n <= m or k < 1:
+        maps = [f.sample(points, text, direction, steps, generator, temperature, normals) for f in flows]
+        return torch.stack(maps).mean(dim=0)
+    share = subsets_per_flow(k, len(flows))
+    k = share * len(flows)
+    keys = torch.rand((b * k, n), generator=generator, device=points.device)
+    pick = keys.argsort(dim=-1)[:, :m]  # (B k, m) distinct random points per subset
+    clouds = points.repeat_interleave(k, dim=0)
+    subs = torch.gather(clouds, 1, pick[..., None].expand(-1, -1, 3))
+    sub_normals = None if normals is None else torch.gather(normals.repeat_interleave(k, dim=0), 1,
+                                                            pick[..., None].expand(-1, -1, 3))
+    # subset j of cloud i sits at row i k + j; flow f takes the subsets j = f share .. (f + 1) share - 1
+    rows = torch.arange(b * k, device=points.device).view(b, len(flows), share)
+    maps = torch.empty(b * k, m, device=points.device, dtype=points.dtype)
+    for f, flow in enumerate(flows):
+        r = rows[:, f].reshape(-1)
+        maps[r] = flow.sample(subs[r], text.repeat_interleave(share, dim=0),
+                              direction.repeat_interleave(share, dim=0), steps, generator, temperature,
+                              None if sub_normals is None else sub_normals[r])
+    nearest = torch.cdist(clouds, subs).argmin(dim=-1)  # (B k, N)
+    return torch.gather(maps, 1, nearest).view(b, k, n).mean(dim=1)
