@@ -114,3 +114,18 @@ def test_the_cli_writes_the_ensemble_and_its_card(tmp_path):
     assert "ensemble of 2 AFMs" in card and card.count("| 0.3 |") == 2
     res = CliRunner().invoke(app, ["ensemble-afm", str(a), str(tmp_path / "missing.pt"), "--out", str(tmp_path / "f.pt")])
     assert res.exit_code == 2 and "no checkpoint" in res.output
+
+
+def test_the_planner_plans_with_an_ensemble(tmp_path):
+    from afforddex_core.model_files import shipped_dir
+    from afforddex_core.planner import GraspPlanner
+    from afforddex_core.planner_benchmark import mug_cloud
+
+    shipped = shipped_dir() / "afm.pt"
+    write_ensemble([shipped, shipped], tmp_path / "e.pt")
+    planner = GraspPlanner(afm=tmp_path / "e.pt")
+    assert isinstance(planner.afm, AFMEnsemble) and planner.afm.cfg.normals and planner.afm.cfg.mask_category
+    result = planner.plan(mug_cloud(4096, 0), command="pick up the mug by its handle", num_grasps=2)
+    assert result.success, result.message
+    assert result.affordance.shape == (4096,) and 0.0 <= result.affordance.min() <= result.affordance.max() <= 1.0
+    assert result.affordance.max() > 0.5 and len(result.grasps) == 2
