@@ -21,7 +21,8 @@ def test_open_sets_are_disjoint_thirds_of_known_categories():
 def test_every_object_is_in_exactly_one_side(name):
     s = make_split(name, OBJECTS)
     assert not set(s.train) & set(s.test)
-    assert len(s.train) + len(s.test) == len(OBJECTS)
+    aside = [o for o in OBJECTS if o[0] in s.set_aside]
+    assert len(s.train) + len(s.test) + len(aside) == len(OBJECTS)
 
 
 def test_open_set_a_trains_80_percent_of_seen_and_tests_all_unseen():
@@ -43,3 +44,17 @@ def test_close_set_has_no_unseen_and_unknown_split_is_named():
     assert make_split("close_set", OBJECTS).unseen == ()
     with pytest.raises(ValueError, match="unknown split 'open_set_c'"):
         make_split("open_set_c", OBJECTS)
+
+
+def test_the_development_split_never_touches_open_set_a_test_categories():
+    a, dev = make_split("open_set_a", OBJECTS), make_split("open_set_a_dev", OBJECTS)
+    a_unseen = set(a.unseen)
+    category = lambda o: o.rsplit("_", 1)[0]  # noqa: E731
+    assert set(dev.set_aside) == a_unseen
+    assert not {category(o) for o in dev.train + dev.test} & a_unseen  # A's test categories: nowhere
+    own = set(dev.unseen) - a_unseen
+    assert len(own) == 5 and own <= {c for c, _ in OBJECTS} - a_unseen
+    assert set(dev.train) < set(a.train) and not {category(o) for o in dev.train} & own
+    assert {category(o) for o in dev.test if category(o) in own} == own  # every object of its own unseen tests
+    assert len([o for o in dev.test if category(o) in own]) == 5 * 20
+    assert set(unseen_categories("open_set_a_dev")) == own | a_unseen  # the planner's "never trained on"
