@@ -11,6 +11,9 @@ Two ways a goal's reply goes missing, both seen on a loaded 2-core machine:
    endpoints are announced before the result endpoints).
 A result reply lost afterwards (seen once in CI: the goal ended, the client heard nothing for 10 s) is asked for
 again by `result`: a server keeps a finished goal's result and answers a repeated get-result request at once.
+Feedback is a topic and the result a service reply, so nothing orders the two, and rclpy's client forgets a
+goal's feedback callback once it holds the result: the last feedback (ExecuteGrasp's "done") can go unheard.
+The result, not the feedback, tells that a goal has ended.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from afforddex_core.arm.grasp_plan import GraspGoal
+from afforddex_core.arm.grasp_plan import PHASES, GraspGoal
 from afforddex_core.sim.grasps import CLOSE_TARGET, PRESHAPE, top_grasp_pose
 from afforddex_core.sim.objects import SimObject
 from afforddex_msgs.action import ExecuteGrasp
@@ -113,13 +113,17 @@ def test_goal_runs_through_every_phase_and_succeeds(hardware):
     run = GoalRun(probe, reachable_goal())
     wrapped = run.wait(90)
     assert wrapped.result.success, wrapped.result.message
-    # "plan" goes out right after acceptance and may beat the feedback subscription; "done" goes out
-    # just before the result and may arrive after it: the motion phases must all be there, in order
-    time.sleep(0.2)
+    # Feedback is one ordered topic, the result a service reply: nothing orders the two. rclpy's action client
+    # drops a goal's feedback once it holds the goal's result, so "done" (sent just before the result) and, on
+    # a stalled loop, the last "lift" messages may never be heard; "plan" goes out right after acceptance and
+    # may beat the feedback subscription. What is heard must be in the motion's order, every phase of the
+    # motion before the lift included.
+    time.sleep(1.0)  # feedback still in transit
     phases = run.phases()
-    assert [p for p in phases if p not in ("plan", "done")] == ["approach", "pregrasp", "grasp", "squeeze", "lift"]
-    assert "plan" not in phases or phases[0] == "plan"
-    assert "done" not in phases or phases[-1] == "done"
+    order = ["plan", *PHASES, "done"]  # the feedback's phases, in the dispatcher's order
+    assert all(p in order for p in phases), phases
+    assert [order.index(p) for p in phases] == sorted(order.index(p) for p in phases), phases
+    assert {"approach", "pregrasp", "grasp", "squeeze"} <= set(phases), phases
     assert wrapped.result.max_tracking_error < 0.05
     assert "not measured" in wrapped.result.message  # the mock drivers have no object
     assert len(probe.messages("/joint_trajectory_controller/joint_trajectory")) == 1
@@ -130,8 +134,14 @@ def _cancel_once(probe) -> tuple[float, float, float]:
     """Start a goal, cancel it mid-approach; (dispatcher reaction + driver braking, cancel request to the
     driver's first state at rest, the stop's time in transit from the dispatcher to the driver) in s, on the
     ROS clock of this one machine."""
-    run = GoalRun(probe, reachable_goal())
-    run.wait_moving()
+    for attempt in range(3):  # a goal whose approach feedback never reached the probe before it ended is
+        run = GoalRun(probe, reachable_goal())  # run again (seen once on the 2-core CI machine), and said so
+        wait_for(lambda run=run: run.done.is_set() or run.moving(), 60, "motion under way")
+        if not run.done.is_set():
+            break
+        print(f"attempt {attempt + 1}: the goal ended before its approach feedback arrived "
+              f"({run.result.result.message}; phases heard {run.phases()}): starting another")
+    run.wait_moving(timeout=0.0)
     assert np.max(np.abs(probe.messages("/joint_states")[-1].velocity)) > 0.05, "the arm should be moving"
     asked, asked_ros = time.monotonic(), probe.now_s()
     cancel = run.handle.cancel_goal_async()
