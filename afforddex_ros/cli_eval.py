@@ -104,7 +104,8 @@ def eval_models(
     stride: int = typer.Option(2, min=1, help="every n-th unseen test object"),
     grasps: int = typer.Option(4, min=1, help="grasps sampled per group"),
     iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
-    objects: str = typer.Option("unseen", help="unseen: unseen-category test objects; val: seen-category ones"),
+    objects: str = typer.Option("unseen", help="unseen: unseen-category test objects; val: seen-category ones; all: "
+                                "every object of --data (e.g. scenes of your own objects)"),
     afm_temperature: float = typer.Option(None, min=0.0, help="AFM starting-noise scale (default: the model's)"),
     affordance_only: bool = typer.Option(False, "--affordance-only", help="only the AFM Point IoU"),
     evaluator: Path = typer.Option(None, help="evaluator checkpoint for FID and R-precision (default: the shipped "
@@ -122,8 +123,8 @@ def eval_models(
     from afforddex_core.model_files import shipped_dir
 
     d = shipped_dir()
-    if objects not in ("unseen", "val"):
-        typer.echo("error: --objects must be unseen or val", err=True)
+    if objects not in ("unseen", "val", "all"):
+        typer.echo("error: --objects must be unseen, val or all", err=True)
         raise typer.Exit(2)
     cfg = EvalConfig(data=str(data), release=str(release), split=split, stride=stride, grasps=grasps,
                      iterations=iterations, seed=seed, objects=objects, afm_temperature=afm_temperature,

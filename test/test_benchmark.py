@@ -122,6 +122,20 @@ def test_eval_models_scores_raw_and_optimised_grasps_reproducibly(scenes):
     assert "| affordance | GFM + optimisation |" in table(r)
 
 
+def test_eval_scenes_take_a_splits_objects_or_all_of_a_scene_directory(scenes):
+    from afforddex_core.eval.model_eval import eval_scenes
+
+    data, _ = scenes
+    every, unseen = (eval_scenes(data, "open_set_a", o, 1) for o in ("all", "unseen"))
+    names = [s["object"] for s in every]
+    indexed = {s["object"] for s in json.loads((Path(data) / "index.json").read_text()) if s["grasps"] > 0}
+    assert names == sorted(indexed) and {s["object"] for s in unseen} <= indexed  # all: every object, once
+    assert all(s["scene"] == f"{s['object']}_s0" for s in every)  # each object's first scene
+    assert eval_scenes(data, "open_set_a", "all", 2) == every[::2]
+    with pytest.raises(ValueError, match="objects must be"):
+        eval_scenes(data, "open_set_a", "train", 1)
+
+
 def test_method_and_split_names():
     assert [m.key for m in parse_methods("all")] == list(METHODS)
     assert [m.key for m in parse_methods("ddim, ours,ddim")] == ["ddim", "ours"]

@@ -62,12 +62,16 @@ def test_afm_and_gfm_losses_go_down_and_checkpoints_load(tiny, tmp_path):
 
 def test_training_resumes_from_the_last_epoch(tiny, tmp_path):
     cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "run"), split="close_set", epochs=1, batch=8,
-                      points=256, val_items=0)
+                      points=256, val_items=0, keep_epochs=True)
     train(cfg, log=lambda _: None)
     lines: list[str] = []
     train(dataclasses.replace(cfg, epochs=2), resume=True, log=lines.append)
     assert any("resuming afm at epoch 2/2" in line for line in lines)
     assert [int(r["epoch"]) for r in csv.DictReader((tmp_path / "run" / "metrics.csv").open())] == [1, 2]
+    kept = [load_model(tmp_path / "run" / f"epoch_{e}.pt") for e in (1, 2)]  # keep_epochs: every epoch's weights
+    assert [meta["epoch"] for _, meta in kept] == [1, 2] and "optimizer" not in kept[0][1]
+    final = load_model(tmp_path / "run" / "model.pt")[0].state_dict()
+    assert all(torch.equal(v, final[k]) for k, v in kept[1][0].state_dict().items())
 
 
 def test_cli_trains_with_two_gloo_processes_and_writes_a_card(tiny, tmp_path):
@@ -218,3 +222,34 @@ def test_masked_training_items_never_name_their_category(tiny):
         assert torch.equal(plain[i]["affordance"], masked[i]["affordance"])
     cats = {load_scene(str(tiny / "scenes" / f"{s['scene']}.npz"))["meta"]["category"] for s in plain.scenes}
     assert not any(f"the {c}" in s for s in masked.sentences() for c in cats)
+
+
+def test_tune_afm_scores_settings_on_real_scenes_and_calibrate_afm_applies_the_best(tiny, tmp_path):
+    from test_afm_ensemble import SMALL, _save
+    from typer.testing import CliRunner
+
+    from afforddex_core.affordance.afm import AffordanceFlow
+    from afforddex_ros.cli import app
+
+    torch.manual_seed(0)
+    src = _save(AffordanceFlow(dataclasses.replace(SMALL, text_dim=384)), tmp_path / "afm.pt", 0)
+    run = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--objects", "all", "--temperatures", "0,0.5", "--levels", "0.4,0.6", "--neighbours", "0,8",
+                                   "--out", str(tmp_path / "t.json")])
+    assert run.exit_code == 0, run.output
+    result = json.loads((tmp_path / "t.json").read_text())
+    rows = result["rows"]
+    assert result["scenes"] > 0 and result["maps"] >= result["scenes"]
+    assert len(rows) == 2 * 3 * 2  # temperatures x levels (with the AFM's own 0.5) x neighbours
+    assert rows == sorted(rows, key=lambda r: -r["point_iou"]) and result["best"] == rows[0]
+    assert all(0.0 <= r["point_iou"] <= 1.0 for r in rows)
+    own = result["own_settings"]
+    assert (own["temperature"], own["neighbours"], own["level"]) == (0.5, 0, 0.5)
+    run = CliRunner().invoke(app, ["calibrate-afm", str(src), "--from-tuning", str(tmp_path / "t.json"), "--out",
+                                   str(tmp_path / "c.pt")])
+    assert run.exit_code == 0, run.output
+    cfg = load_model(tmp_path / "c.pt")[0].cfg
+    best = result["best"]
+    assert (cfg.temperature, cfg.smoothing_neighbours, cfg.calibration_level) == (
+        best["temperature"], best["neighbours"], best["level"])
+    bad = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--levels", "1.2"])
+    assert bad.exit_code == 2 and "levels must lie in (0, 1)" in bad.output

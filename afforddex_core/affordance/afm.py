@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field, replace
 import torch
 from torch import nn
 
+from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.affordance.subsets import predict_on_subsets
 from afforddex_core.geometry.normals import outward_normals
@@ -43,6 +44,14 @@ class AFMConfig:
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
     normals: bool = False  # the cloud's normals as PointNet++ point features
     mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)
+    # predict(): the averaged map's calibration (calibration.py), chosen by `afforddex tune-afm`; the defaults
+    # leave it unchanged
+    calibration_level: float = 0.5
+    smoothing_neighbours: int = 0
+
+    @property
+    def calibration(self) -> MapCalibration:
+        return MapCalibration(self.calibration_level, self.smoothing_neighbours)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -120,8 +129,10 @@ class AffordanceFlow(nn.Module):
     @torch.no_grad()
     def predict(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,
                 generator: torch.Generator | None = None, temperature: float | None = None,
-                normals: torch.Tensor | None = None) -> torch.Tensor:
+                normals: torch.Tensor | None = None, calibrated: bool = True) -> torch.Tensor:
         """(B, N) affordance for clouds of any size: sample() on `subsets` random subsets of `subset_points`
         points (all together in one batch), each subset's map spread to every point by its nearest subset
-        point, averaged. A cloud of at most `subset_points` points is sampled directly."""
-        return predict_on_subsets((self,), points, text, direction, steps, generator, temperature, normals)
+        point, averaged, then calibrated by the config's calibration (unless not `calibrated`). A cloud of at
+        most `subset_points` points is sampled directly."""
+        return predict_on_subsets((self,), points, text, direction, steps, generator, temperature, normals,
+                                  calibrated)

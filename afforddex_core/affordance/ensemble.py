@@ -40,7 +40,7 @@ class AFMEnsemble(nn.Module):
     @torch.no_grad()
     def predict(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,
                 generator: torch.Generator | None = None, temperature: float | None = None,
-                normals: torch.Tensor | None = None) -> torch.Tensor:
+                normals: torch.Tensor | None = None, calibrated: bool = True) -> torch.Tensor:
         """(B, N) affordance: the members' subset maps averaged (AffordanceFlow.predict's contract)."""
         return predict_on_subsets(list(self.members), points, text, direction, steps, generator, temperature,
-                                  normals)
+                                  normals, calibrated)

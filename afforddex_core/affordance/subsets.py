@@ -2,7 +2,7 @@
 
 The PointNet++ radii and neighbour counts hold at the training density, so a 4096-point cloud is seen as
 random 1024-point subsets (all in one batch per flow), each subset's map spread back to every point by its
-nearest subset point, and the maps averaged. With several flows (an ensemble of AFMs, `ensemble.py`) the
+nearest subset point, and the maps averaged, then calibrated (calibration.py, the first flow's config). With several flows (an ensemble of AFMs, `ensemble.py`) the
 subsets are dealt out among them in turn, so an ensemble costs about what one AFM does.
 """
 
@@ -14,9 +14,12 @@ from typing import Protocol
 
 import torch
 
+from afforddex_core.affordance.calibration import calibrate
+
 
 class SubsetSampler(Protocol):
-    """What predict_on_subsets needs of an AFM: its config (subset_points, subsets) and its sampler."""
+    """What predict_on_subsets needs of an AFM: its config (subset_points, subsets, calibration) and its
+    sampler."""
 
     cfg: object
 
@@ -33,12 +36,20 @@ def subsets_per_flow(subsets: int, flows: int) -> int:
 @torch.no_grad()
 def predict_on_subsets(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.Tensor,
                        direction: torch.Tensor, steps: int | None = None, generator: torch.Generator | None = None,
-                       temperature: float | None = None, normals: torch.Tensor | None = None) -> torch.Tensor:
+                       temperature: float | None = None, normals: torch.Tensor | None = None,
+                       calibrated: bool = True) -> torch.Tensor:
     """(B, N) affordance: the mean over `flows` of their maps on random subsets (see the module doc). The
-    first flow's config gives the subset size and count. A cloud of at most that size is sampled whole by
-    every flow."""
+    first flow's config gives the subset size and count and the calibration (skipped if not `calibrated`).
+    A cloud of at most that size is sampled whole by every flow."""
     if not flows:
         raise ValueError("predict_on_subsets needs at least one AFM")
+    raw = _averaged(flows, points, text, direction, steps, generator, temperature, normals)
+    return calibrate(raw, points, flows[0].cfg.calibration) if calibrated else raw
+
+
+def _averaged(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
+              steps: int | None, generator: torch.Generator | None, temperature: float | None,
+              normals: torch.Tensor | None) -> torch.Tensor:
     b, n, _ = points.shape
     m, k = flows[0].cfg.subset_points, flows[0].cfg.subsets
     if n <= m or k < 1:

@@ -48,7 +48,7 @@ class EvalConfig:
     afm_steps: int = 10
     gfm_steps: int = 20
     seed: int = 0
-    objects: str = "unseen"  # unseen: the split's unseen-category test objects; val: its seen-category ones
+    objects: str = "unseen"  # unseen: the split's unseen-category test objects; val: its seen-category ones; all
     afm_temperature: float | None = None  # AFM starting-noise scale (None: the checkpoint's)
     affordance_only: bool = False  # only the AFM Point IoU (no grasps)
     compiled: bool = False  # torch.compile the GFMs' networks and the optimisation (as PlannerConfig.compiled)
@@ -89,17 +89,23 @@ class MethodResult:
         return out
 
 
-def _scenes(cfg: EvalConfig) -> list[dict]:
-    _, val, unseen = split_objects(Path(cfg.data), cfg.split)
-    if cfg.objects not in ("unseen", "val"):
-        raise ValueError(f"objects must be 'unseen' or 'val', got {cfg.objects!r}")
-    chosen = unseen if cfg.objects == "unseen" else val
-    index = json.loads(Path(cfg.data, "index.json").read_text())
+def eval_scenes(data: str | Path, split: str, objects: str, stride: int) -> list[dict]:
+    """The first scene of each chosen object of `split` ("unseen": its unseen-category test objects; "val": its
+    seen-category ones; "all": every object of `data`, e.g. a scene directory of one's own held-out objects), in
+    object-name order, every `stride`-th."""
+    if objects not in ("unseen", "val", "all"):
+        raise ValueError(f"objects must be 'unseen', 'val' or 'all', got {objects!r}")
+    index = json.loads(Path(data, "index.json").read_text())
+    if objects == "all":
+        chosen = {s["object"] for s in index}
+    else:
+        _, val, unseen = split_objects(Path(data), split)
+        chosen = unseen if objects == "unseen" else val
     first = {}
     for s in index:  # the first scene of each chosen object
         if s["object"] in chosen and s["object"] not in first and s["grasps"] > 0:
             first[s["object"]] = s
-    return [first[o] for o in sorted(first)][:: cfg.stride]
+    return [first[o] for o in sorted(first)][::stride]
 
 
 def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print,
@@ -121,7 +127,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     if cfg.compiled:
         for net in nets.values():
             net.compile_velocity()
-    scenes = _scenes(cfg)
+    scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride)
     ious: list[float] = []
     part_ious: list[float] = []  # the ground-truth part mask as a predictor: an oracle reference
     results = {name: MethodResult(name) for name in nets}
@@ -168,7 +174,10 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     return {"split": cfg.split, "objects": cfg.objects, "scenes": len(scenes), "affordance_items": len(ious),
             "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,
             "afm_temperature": afm.cfg.temperature if cfg.afm_temperature is None else cfg.afm_temperature,
-            "afm_inference": f"{afm.cfg.subsets} random {afm.cfg.subset_points}-point subsets, averaged",
+            "afm_inference": f"{afm.cfg.subsets} random {afm.cfg.subset_points}-point subsets, averaged"
+                             + ("" if afm.cfg.calibration.identity else
+                                f"; calibrated: mean over {afm.cfg.smoothing_neighbours} nearest points, raw level "
+                                f"{afm.cfg.calibration_level:g} -> 0.5"),
             "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
             "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()},
             "feature_metrics": {} if features is None else features.summary(cfg.seed)}
@@ -176,11 +185,13 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
 
 def table(result: dict) -> str:
     """A Markdown table of an evaluate() result."""
-    which = "unseen categories" if result.get("objects", "unseen") == "unseen" else "seen-category test objects"
+    which = {"unseen": "unseen categories", "val": "seen-category test objects", "all": "objects (all of the scene "
+             "directory)"}.get(result.get("objects", "unseen"), "objects")
     lines = [f"Evaluation on `{result['split']}` {which}: {result['scenes']} scenes, "
              f"AFM Point IoU (threshold {result['iou_threshold']}) {result['point_iou']:.3f} over "
              f"{result['affordance_items']} maps (the ground-truth part mask as a predictor, an oracle: "
-             f"{result['part_mask_oracle_iou']:.3f}); AFM noise temperature {result.get('afm_temperature', 1.0)}",
+             f"{result['part_mask_oracle_iou']:.3f}); AFM noise temperature {result.get('afm_temperature', 1.0)}; "
+             f"AFM inference: {result.get('afm_inference', 'not recorded')}",
              "",
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
              "sim success, all six (%) | Q1 | CD to the nearest ground truth (cm) | dt (cm) | dr (deg) | dq (deg) | "

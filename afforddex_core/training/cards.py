@@ -64,6 +64,25 @@ def write_ensemble_card(out: Path, members: Sequence[Path], state: dict, command
     return card
 
 
+def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
+    """The card of an AFM with chosen inference settings (`afforddex calibrate-afm`)."""
+    cfg, cal = state["train_config"], state["calibration"]
+    metrics = state.get("metrics", {})
+    lines = [f"# Affordance Flow Matching with chosen inference settings: {out.stem}", "",
+             f"- weights: `{cal['source']}` (epoch {state.get('epoch', '?')} of a {cfg['epochs']}-epoch schedule, "
+             f"seed {cfg['seed']}, split `{cfg['split']}`, data sha1 `{state['data_hash'][:12]}`, normals "
+             f"{bool(cfg.get('normals'))}, category masked {bool(cfg.get('mask_category'))})",
+             f"- starting-noise temperature {cal['temperature']:g}; map calibration: smoothing over "
+             f"{cal['neighbours']} nearest points, raw level {cal['level']:g} -> 0.5 (affordance/calibration.py)",
+             f"- settings chosen on: {cal['chosen_on'] or 'given by hand'}",
+             f"- command: `{command}`",
+             f"- training time of the weights: {float(state.get('seconds', 0.0)) / 60:.1f} min",
+             "", "Training's own metrics at that epoch: " + ", ".join(f"{k} {_fmt(v)}" for k, v in metrics.items()), ""]
+    card = out.with_suffix(".md")
+    card.write_text("\n".join(lines))
+    return card
+
+
 def _fmt(v) -> str:
     try:
         f = float(v)

@@ -33,6 +33,7 @@ class TrainConfig:
     penetration_loss: float = 0.0  # GFM only: weight of a training penetration loss (the ablation; 0 = none)
     normals: bool = False  # AFM only: the cloud's normals as PointNet++ point features
     mask_category: bool = False  # AFM only: sentences with the category named "the object"
+    keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
     hand: str = "leap_right"
     seed: int = 0
     workers: int = 0

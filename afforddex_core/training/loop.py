@@ -1,7 +1,7 @@
 """The training loop: one process, or one per device under torchrun (DistributedDataParallel).
 
 Each epoch: shuffled batches with a progress bar, then validation on a fixed set; the metrics go to
-metrics.csv (one row per epoch) and `last.pt` is written, so an interrupted run resumes at the next
+metrics.csv (one row per epoch) and `last.pt` (with `keep_epochs`, also `epoch_N.pt`) is written, so an interrupted run resumes at the next
 epoch with `resume=True`. At the end `model.pt` (inference weights) and a model card are written.
 """
 
@@ -129,6 +129,8 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
                      "model_config": task.model_config(), "train_config": cfg.to_dict(),
                      "data_hash": dhash, "metrics": metrics, "sentence_encoder": "minilm"}
             checkpoint.save_atomic(state, out / "last.pt")
+            if cfg.keep_epochs:
+                checkpoint.save_atomic(checkpoint.inference_state(state), out / f"epoch_{epoch + 1}.pt")
         if world > 1:
             dist.barrier()
     if rank == 0:

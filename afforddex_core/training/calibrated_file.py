@@ -1,0 +1,51 @@
+"""Write an AFM checkpoint with other inference settings (`afforddex calibrate-afm`): the starting-noise
+temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`.
+
+The weights, train config and data hash are the source's (model.pt, last.pt or an epoch checkpoint, kept in
+half precision as model.pt is); the model config gets the new settings and `calibration` records where they
+came from, so the card and the planner can say so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from afforddex_core.affordance.calibration import MapCalibration
+from afforddex_core.training import checkpoint
+
+
+@dataclass(frozen=True)
+class InferenceSettings:
+    temperature: float | None = None  # None: keep the source's
+    level: float | None = None
+    neighbours: int | None = None
+    chosen_on: str = ""  # what the settings were chosen on (a tuning JSON, a split), for the card
+
+
+def calibrated_state(source: dict, settings: InferenceSettings, source_path: str) -> dict:
+    """The checkpoint of `source` (a loaded AFM checkpoint) with `settings` in its model config."""
+    if source.get("kind") != "afm":
+        raise ValueError(f"{source_path} is a {source.get('kind')!r} checkpoint; calibrate-afm takes an AFM")
+    state = checkpoint.inference_state(source)
+    cfg = dict(state["model_config"])
+    if settings.temperature is not None:
+        if not settings.temperature >= 0.0:
+            raise ValueError(f"temperature must be >= 0, got {settings.temperature}")
+        cfg["temperature"] = float(settings.temperature)
+    if settings.level is not None:
+        cfg["calibration_level"] = float(settings.level)
+    if settings.neighbours is not None:
+        cfg["smoothing_neighbours"] = int(settings.neighbours)
+    MapCalibration(cfg.get("calibration_level", 0.5), cfg.get("smoothing_neighbours", 0))  # refuses bad values
+    state["model_config"] = cfg
+    state["calibration"] = {"source": source_path, "chosen_on": settings.chosen_on,
+                            "temperature": cfg.get("temperature"), "level": cfg.get("calibration_level", 0.5),
+                            "neighbours": cfg.get("smoothing_neighbours", 0)}
+    return state
+
+
+def write_calibrated(source: Path, settings: InferenceSettings, out: Path) -> dict:
+    state = calibrated_state(checkpoint.load(Path(source)), settings, str(source))
+    checkpoint.save_atomic(state, Path(out))
+    return state

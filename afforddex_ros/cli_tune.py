@@ -1,0 +1,86 @@
+"""`afforddex tune-afm` and `afforddex calibrate-afm`: choose an AFM's inference settings on held-out
+categories, and write an AFM checkpoint that uses them."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import typer
+
+
+def _floats(text: str, name: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError as e:
+        raise typer.BadParameter(f"{name} must be comma-separated numbers, got {text!r}") from e
+    if not values:
+        raise typer.BadParameter(f"{name} is empty")
+    return values
+
+
+def tune_afm(
+    afm: Path = typer.Argument(..., help="AFM checkpoint (model.pt, last.pt or epoch_N.pt)"),
+    data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory"),
+    split: str = typer.Option("open_set_a_dev", help="split whose unseen categories the AFM never trained on"),
+    objects: str = typer.Option("unseen", help="unseen | val (the split's seen-category test objects) | all (every "
+                                "object of --data, e.g. scenes of your own held-out objects)"),
+    stride: int = typer.Option(1, min=1, help="every n-th object"),
+    temperatures: str = typer.Option("0.5", help="starting-noise temperatures to try (comma-separated)"),
+    levels: str = typer.Option("0.3,0.35,0.4,0.45,0.5,0.55,0.6,0.65,0.7", help="calibration levels to try"),
+    neighbours: str = typer.Option("0,8,16,32", help="smoothing neighbour counts to try"),
+    seed: int = typer.Option(0),
+    out: Path = typer.Option(None, help="also write every setting's score as JSON here"),
+) -> None:
+    """Score AFM inference settings (temperature, map smoothing and calibration level) by Point IoU on a split's
+    held-out categories; `calibrate-afm --from-tuning` writes a checkpoint with the best."""
+    from afforddex_core.eval.afm_tuning import TuneConfig, tune, tuning_table
+
+    try:
+        ks = tuple(int(k) for k in _floats(neighbours, "--neighbours"))
+        cfg = TuneConfig(data=str(data), split=split, objects=objects, stride=stride,
+                         temperatures=_floats(temperatures, "--temperatures"), levels=_floats(levels, "--levels"),
+                         neighbours=ks, seed=seed)
+        if any(not 0.0 < lv < 1.0 for lv in cfg.levels) or any(k < 0 for k in ks) or any(t < 0 for t in cfg.temperatures):
+            raise ValueError("levels must lie in (0, 1), neighbours and temperatures be >= 0")
+        result = tune(cfg, afm, log=typer.echo)
+    except (FileNotFoundError, ValueError, KeyError) as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
+    typer.echo(tuning_table(result))
+    if out is not None:
+        out.write_text(json.dumps(result, indent=1))
+        typer.echo(f"wrote {out}")
+
+
+def calibrate_afm(
+    afm: Path = typer.Argument(..., help="AFM checkpoint whose weights to keep (model.pt, last.pt or epoch_N.pt)"),
+    out: Path = typer.Option(..., help="AFM checkpoint to write (with a card beside it)"),
+    from_tuning: Path = typer.Option(None, help="a `tune-afm --out` JSON: take its best settings"),
+    temperature: float = typer.Option(None, min=0.0, help="starting-noise temperature (overrides the tuning's)"),
+    level: float = typer.Option(None, help="raw map level that becomes 0.5, in (0, 1)"),
+    neighbours: int = typer.Option(None, min=0, help="smoothing over this many nearest points (0: none)"),
+) -> None:
+    """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
+    from afforddex_core.training.calibrated_file import InferenceSettings, write_calibrated
+    from afforddex_core.training.cards import write_calibrated_card
+
+    try:
+        chosen_on, best = "", {}
+        if from_tuning is not None:
+            tuning = json.loads(from_tuning.read_text())
+            best = tuning["best"]
+            chosen_on = (f"`{from_tuning}`: Point IoU {best['point_iou']:.4f} on `{tuning['split']}` "
+                         f"{tuning['objects']} objects ({tuning['maps']} maps) with `{tuning['afm']}`")
+        settings = InferenceSettings(temperature if temperature is not None else best.get("temperature"),
+                                     level if level is not None else best.get("level"),
+                                     neighbours if neighbours is not None else best.get("neighbours"), chosen_on)
+        state = write_calibrated(afm, settings, out)
+    except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
+    card = write_calibrated_card(out, state, " ".join(["afforddex", *sys.argv[1:]]))
+    c = state["calibration"]
+    typer.echo(f"wrote {out} (temperature {c['temperature']:g}, {c['neighbours']} neighbours, level "
+               f"{c['level']:g}) and {card}")
