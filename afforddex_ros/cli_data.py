@@ -17,6 +17,8 @@ def data_build(
     preset: str = typer.Option("default", help="default (every category x 20) | tiny (tests) | large"),
     categories: str = typer.Option("", help="comma-separated categories (default: the preset's)"),
     objects_per_category: int = typer.Option(0, help="objects per category (default: the preset's)"),
+    first_index: int = typer.Option(0, help="each category's first object index: 20 builds new instances "
+                                            "20, 21, ... beside the default release's 0-19"),
     hand: str = typer.Option("leap", help="leap | shadow"),
     seed: int = typer.Option(0, help="the build's seed: the same seed gives the same data"),
     shard: str = typer.Option("0/1", help="i/n: build every n-th object starting at i (split work over machines)"),
@@ -32,7 +34,7 @@ def data_build(
 
     try:
         plan = get_preset(preset)
-        changes = {"hand": hand, "seed": seed}
+        changes = {"hand": hand, "seed": seed, "first_index": first_index}
         if categories:
             changes["categories"] = tuple(c.strip() for c in categories.split(",") if c.strip())
         if objects_per_category:

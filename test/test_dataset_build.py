@@ -126,3 +126,18 @@ def test_a_failing_object_is_logged_and_the_build_goes_on(tmp_path, monkeypatch)
     assert summary.objects_failed == 1 and summary.objects_done == 1
     assert ReleaseStore(tmp_path).failures() == [{"object": "broken_000",
                                                   "reason": "broken_000: its pieces do not fit together"}]
+
+
+def test_a_build_from_a_first_index_adds_the_objects_a_larger_build_would_make(tmp_path):
+    one = dataclasses.replace(PLAN, categories=("cylinder",))
+    more = dataclasses.replace(one, first_index=1)
+    assert more.objects() == [("cylinder", 1)] and "first_index" not in one.to_dict()
+    run_build(dataclasses.replace(one, objects_per_category=2), tmp_path / "both", workers=0, report=lambda _: None)
+    run_build(more, tmp_path / "more", workers=0, report=lambda _: None)
+    assert set(_objects(tmp_path / "more")) == {"cylinder_001"}
+    assert _objects(tmp_path / "more")["cylinder_001"] == _objects(tmp_path / "both")["cylinder_001"]
+    assert json.loads((tmp_path / "more" / "manifest.json").read_text())["first_index"] == 1
+    with pytest.raises(BuildError, match="other settings"):  # resuming it needs the same first index
+        run_build(one, tmp_path / "more", workers=0, report=lambda _: None)
+    with pytest.raises(BuildError, match="first object index"):
+        dataclasses.replace(one, first_index=-1)

@@ -27,6 +27,9 @@ class BuildPlan:
     seed: int = 0
     synthesis: SynthesisConfig = SynthesisConfig()
     user_meshes: tuple[str, ...] = ()  # labelled user meshes (objects/user_mesh.py), one object each
+    # index of each category's first object: a build of more instances (first_index 20 after the default 20)
+    # makes new objects, each the one a larger build would make at that index
+    first_index: int = 0
 
     def __post_init__(self) -> None:
         if not self.categories and not self.user_meshes:
@@ -35,17 +38,21 @@ class BuildPlan:
             get_category(c)  # raises with the known names
         if self.objects_per_category < 1:
             raise BuildError("objects per category must be at least 1")
+        if self.first_index < 0:
+            raise BuildError(f"the first object index must be >= 0, got {self.first_index}")
 
     def objects(self) -> list[tuple[str, int]]:
         """(category, index) per object; a user mesh is ('mesh:' + its path, its position in user_meshes)."""
-        return ([(c, i) for c in self.categories for i in range(self.objects_per_category)]
+        indices = range(self.first_index, self.first_index + self.objects_per_category)
+        return ([(c, i) for c in self.categories for i in indices]
                 + [(f"{MESH_PREFIX}{m}", k) for k, m in enumerate(self.user_meshes)])
 
     def to_dict(self) -> dict:
         return {"format": FORMAT_VERSION, "categories": list(self.categories),
                 "objects_per_category": self.objects_per_category, "hand": self.hand, "seed": self.seed,
                 "synthesis": dataclasses.asdict(self.synthesis),
-                **({"user_meshes": list(self.user_meshes)} if self.user_meshes else {})}
+                **({"user_meshes": list(self.user_meshes)} if self.user_meshes else {}),
+                **({"first_index": self.first_index} if self.first_index else {})}
 
 
 def preset(name: str) -> BuildPlan:
