@@ -97,7 +97,7 @@ def bench_stages(
 ) -> None:
     """The timing table (AFM, GFM with flow matching, DDPM and DDIM, the optimisation) and latency plots."""
     from afforddex_core.benchmark.methods import model_path
-    from afforddex_core.benchmark.timing import SENTENCE, StageTimer, TimingConfig, write_timing
+    from afforddex_core.benchmark.timing import CATEGORY, SENTENCE, StageTimer, TimingConfig, write_timing
     from afforddex_core.model_files import load_model
     from afforddex_core.text import get_text_encoder
 
@@ -109,8 +109,9 @@ def bench_stages(
     if min(sizes) < 256 or min(counts) < 1:
         _fail("cloud sizes must be >= 256 and grasp counts >= 1")
     ddpm = ddpm or model_path("gfm_ddpm", "open_set_a")
-    timer = StageTimer(load_model(model_path("afm", "open_set_a"))[0], load_model(model_path("gfm", "open_set_a"))[0],
-                       load_model(ddpm)[0] if ddpm else None, get_text_encoder("minilm").encode([SENTENCE]))
+    afm, encoder = load_model(model_path("afm", "open_set_a"))[0], get_text_encoder("minilm")
+    timer = StageTimer(afm, load_model(model_path("gfm", "open_set_a"))[0], load_model(ddpm)[0] if ddpm else None,
+                       encoder.encode([SENTENCE]), encoder.encode([afm.sentence_for(SENTENCE, CATEGORY)]))
     out.mkdir(parents=True, exist_ok=True)
     lines, files = write_timing(timer, TimingConfig(repeats=repeats), sizes, counts, out)
     typer.echo("\n".join(lines))

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from afforddex_core.data.objects.catalog import sample_object
 from afforddex_core.geometry.normals import outward_normals
@@ -47,8 +48,13 @@ def test_the_stage_timer_gives_a_normals_afm_its_normals():
     from afforddex_core.model_files import load_model, shipped_dir
     from afforddex_core.text import get_text_encoder
 
-    timer = StageTimer(load_model(NORMALS_AFM)[0], load_model(shipped_dir() / "gfm.pt")[0], None,
-                       get_text_encoder("minilm").encode([SENTENCE]))
+    afm, encoder = load_model(NORMALS_AFM)[0], get_text_encoder("minilm")
+    masked = encoder.encode(["use the object by its handle"])  # as a category-masked AFM reads SENTENCE
+    timer = StageTimer(afm, load_model(shipped_dir() / "gfm.pt")[0], None, encoder.encode([SENTENCE]), masked)
+    seen = []
+    predict = afm.predict
+    afm.predict = lambda points, text, *a, **k: seen.append(text) or predict(points, text, *a, **k)
     tiny = TimingConfig(points=1024, grasps=2, afm_steps=2, gfm_steps=2, iterations=2, repeats=1)
     stages = timer.stages(tiny, only_pipeline=True)
     assert set(stages) == {"afm", "gfm", "optimise"} and all(s > 0 for s in stages.values())
+    assert seen and all(torch.equal(t, masked) for t in seen)  # the AFM is timed on its own sentence

@@ -28,6 +28,7 @@ from afforddex_core.intention.instruction import DIRECTIONS
 from afforddex_core.planner_benchmark import mug_cloud
 
 SENTENCE = "use the mug by its handle"
+CATEGORY = "mug"  # SENTENCE's, for an AFM that reads it with the category masked (as the planner gives it)
 
 
 @dataclass(frozen=True)
@@ -52,8 +53,11 @@ def median_seconds(fn: Callable[[], object], repeats: int) -> float:
 
 
 class StageTimer:
-    def __init__(self, afm: AffordanceFlow, gfm: GraspFlow, ddpm: GraspFlow | None, text: torch.Tensor) -> None:
+    def __init__(self, afm: AffordanceFlow, gfm: GraspFlow, ddpm: GraspFlow | None, text: torch.Tensor,
+                 afm_text: torch.Tensor | None = None) -> None:
+        """`text`: the sentence's features for the GFMs; `afm_text`: as the AFM reads it (default `text`)."""
         self.afm, self.gfm, self.text = afm, gfm, text
+        self.afm_text = text if afm_text is None else afm_text
         self.ddpm_trained = ddpm is not None
         self.ddpm = ddpm or GraspFlow(dataclasses.replace(gfm.cfg, objective="ddpm")).eval()
         self.hand = HandModel(dataclasses.replace(load_hand_config("leap_right"), surface_points=512))  # the planner's
@@ -67,7 +71,7 @@ class StageTimer:
         gen = torch.Generator().manual_seed(0)
 
         def afm() -> torch.Tensor:  # the normals estimate (for an AFM that takes them) timed with it, as planned
-            return self.afm.predict(cloud, self.text, self.direction, cfg.afm_steps, gen,
+            return self.afm.predict(cloud, self.afm_text, self.direction, cfg.afm_steps, gen,
                                     normals=self.afm.cloud_normals(cloud))
 
         affordance = afm()[0]
