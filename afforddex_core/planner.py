@@ -10,6 +10,7 @@ huge cloud subsampled, an unknown category) give a result whose `limitations` sa
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -68,7 +69,9 @@ class PlannerConfig:
     seed: int = 0
     optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
     # torch.compile the GFM's velocity network and the optimisation's steps: on 2 CPU cores a call takes about
-    # 0.6 s less, after a first call that compiles for about a minute (again for a new grasp count)
+    # 0.6 s less, after a first call that compiles for about a minute. The graphs are compiled for the first
+    # call's grasp count; a request for another count runs in batches of that count (the last one padded with
+    # samples that are dropped), so it never compiles again
     compiled: bool = False
 
 
@@ -124,6 +127,7 @@ class GraspPlanner:
             text_encoder = get_text_encoder(self.afm_meta.get("sentence_encoder", "minilm"))
         self.text = text_encoder
         self.reachability = reachability
+        self.compiled_batch: int | None = None  # the grasp count the compiled graphs were built for
 
     # ----- the stages -----
     def prepare_cloud(self, cloud: np.ndarray) -> tuple[np.ndarray, list[str]]:
@@ -201,7 +205,7 @@ class GraspPlanner:
 
     def warm_up(self, num_grasps: int = 0) -> float:
         """Plan once on a catalogue mug; returns the seconds taken. A compiled planner compiles for that grasp
-        count now instead of at its first request."""
+        count now instead of at its first request; later requests run in batches of it."""
         from afforddex_core.planner_benchmark import mug_cloud
 
         start = time.perf_counter()
@@ -242,14 +246,17 @@ class GraspPlanner:
                               f"{affordance.max(initial=0.0):.2f} < {self.config.min_affordance}): is the object "
                               "in the cloud?")
             return result
+        sizes = self.batch_sizes(count)
         with torch.inference_mode():
-            rotation, translation, joints = self._coarse(points, affordance, instruction, count)
+            coarse = self._coarse(points, affordance, instruction, sizes)
         lap("gfm")
         cloud_t = torch.from_numpy(np.ascontiguousarray(points, dtype=np.float32)).to(self.device)
         aff_t = torch.from_numpy(np.ascontiguousarray(affordance, dtype=np.float32)).to(self.device)
-        refined = optimize_grasps(self.hand, rotation, translation, joints, cloud_t, aff_t, self.config.optimize)
+        refined = [optimize_grasps(self.hand, *batch, cloud_t, aff_t, self.config.optimize) for batch in coarse]
         lap("optimize")
-        result.grasps = self._rank(refined.rotation, refined.translation, refined.joints, cloud_t, aff_t)
+        rotation, translation, joints = (torch.cat([getattr(r, name) for r in refined])[:count]
+                                         for name in ("rotation", "translation", "joints"))
+        result.grasps = self._rank(rotation, translation, joints, cloud_t, aff_t)
         lap("rank")
         result.success = True
         result.message = f"{len(result.grasps)} grasps for '{instruction.sentence}'"
@@ -259,14 +266,27 @@ class GraspPlanner:
                                       "(ranked last)")
         return result
 
-    def _coarse(self, points, affordance, instruction, count):
+    def batch_sizes(self, count: int) -> list[int]:
+        """The grasp counts of the GFM and optimisation calls that make `count` grasps: one call, or for a compiled
+        planner as many calls of its compiled count as cover `count` (the first call fixes that count)."""
+        if not self.config.compiled:
+            return [count]
+        if self.compiled_batch is None:
+            self.compiled_batch = count
+        return [self.compiled_batch] * math.ceil(count / self.compiled_batch)
+
+    def _coarse(self, points, affordance, instruction, sizes: list[int]) -> list[tuple[torch.Tensor, ...]]:
+        """GFM samples, one (rotation, translation, joints) batch per size, drawn from one generator."""
         idx = fpsample.bucket_fps_kdline_sampling(points, min(self.config.gfm_points, len(points)), h=5, start_idx=0)
         pts = torch.from_numpy(points[idx]).to(self.device)[None]
         aff = torch.from_numpy(affordance[idx]).to(self.device)[None]
         text, direction = self._condition(instruction, 1)
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed + 1)
-        x, origin = self.gfm.sample(pts, aff, text, direction, count, self.config.gfm_steps, gen)
-        return self.coder.decode(x, origin)
+        out = []
+        for size in sizes:
+            x, origin = self.gfm.sample(pts, aff, text, direction, size, self.config.gfm_steps, gen)
+            out.append(self.coder.decode(x, origin))
+        return out
 
     def _rank(self, rotation, translation, joints, cloud, affordance) -> list[PlannedGrasp]:
         cfg = self.config

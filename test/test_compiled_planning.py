@@ -5,6 +5,7 @@ before its service comes up and then plans what the eager planner plans. Compili
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 import torch
@@ -63,6 +64,11 @@ def test_the_compiled_node_plans_what_the_eager_planner_plans(probe, launch):
     request.cloud = to_pointcloud2({"xyz": cloud}, "world")
     reply = probe.call(PlanGrasp, "/afforddex/plan_grasp", request, timeout=300, attempts=1)
     assert reply.success, reply.message
+    other = PlanGrasp.Request(command="use the mug by its handle", num_grasps=3, cloud=request.cloud)
+    started = time.monotonic()
+    three = probe.call(PlanGrasp, "/afforddex/plan_grasp", other, timeout=300, attempts=1)
+    assert three.success and len(three.grasps) == 3, three.message  # two batches of the compiled 2
+    print(f"a 3-grasp request after compiling for 2: {time.monotonic() - started:.1f} s")
     log = node.output()
     assert log.index("compiling the planner for 2 grasps") < log.index("compiled in") < log.index("grasp_generation ready")
     optimize_s = reply.stage_seconds[list(reply.stage_names).index("optimize")]
@@ -76,3 +82,25 @@ def test_the_compiled_node_plans_what_the_eager_planner_plans(probe, launch):
         nearest = min(eager.grasps, key=lambda e: np.abs(e.grasp.translation - [p.x, p.y, p.z]).max())
         assert np.abs(nearest.grasp.translation - [p.x, p.y, p.z]).max() < 2e-4
         assert np.abs(nearest.grasp.joints - joints).max() < 2e-3
+
+
+def test_a_compiled_planner_serves_any_grasp_count_in_batches_of_its_compiled_one(monkeypatch):
+    """The batching alone (graphs are compiled per batch size): an eager planner told it is compiled, so that
+    nothing compiles here. Every optimisation call gets the first request's count; the padding is dropped."""
+    import afforddex_core.planner as planner_module
+
+    planner = _eager_planner(2, 3)
+    planner.config = dataclasses.replace(planner.config, compiled=True)
+    batches = []
+    real = planner_module.optimize_grasps
+    monkeypatch.setattr(planner_module, "optimize_grasps",
+                        lambda hand, r, *rest: batches.append(len(r)) or real(hand, r, *rest))
+    cloud, command = mug_cloud(4096, 1), "use the mug by its handle"
+    first = planner.plan(cloud, command=command, num_grasps=2)
+    five = planner.plan(cloud, command=command, num_grasps=5)
+    one = planner.plan(cloud, command=command, num_grasps=1)
+    assert planner.compiled_batch == 2 and batches == [2, 2, 2, 2, 2]
+    assert (len(first.grasps), len(five.grasps), len(one.grasps)) == (2, 5, 1)
+    # the batches draw from one generator: the 5-grasp request's first batch is the 2-grasp request's grasps
+    for g in first.grasps:
+        assert any(np.allclose(g.grasp.translation, h.grasp.translation) for h in five.grasps)

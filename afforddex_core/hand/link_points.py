@@ -10,17 +10,23 @@ from __future__ import annotations
 import torch
 
 
+def move_points(rows: torch.Tensor, link: torch.Tensor, local: torch.Tensor, rotate_only: bool = False) -> torch.Tensor:
+    """World points (B, P, 3) of local points (P, 3) on links `link` (P,) by plain autograd (`rotate_only`:
+    directions, without the translation); `rows` as LinkPoints takes them."""
+    t = rows.index_select(1, link).view(rows.shape[0], -1, 3, 4)  # index_select backpropagates cheaply
+    out = (t[..., :3] * local[None, :, None, :]).sum(-1)  # elementwise: far faster than P tiny matmuls
+    return out if rotate_only else out + t[..., 3]
+
+
 class LinkPoints(torch.autograd.Function):
     """World points (B, P, 3) of local points (P, 3) on links `link` (P,), given the links' top three
     rows of their world transforms, flattened (B, L, 12)."""
 
     @staticmethod
     def forward(ctx, rows: torch.Tensor, link: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
-        b = rows.shape[0]
-        t = rows.index_select(1, link).view(b, -1, 3, 4)
         ctx.save_for_backward(link, local)
         ctx.links = rows.shape[1]
-        return (t[..., :3] * local[None, :, None, :]).sum(-1) + t[..., 3]
+        return move_points(rows, link, local)
 
     @staticmethod
     def backward(ctx, grad: torch.Tensor):

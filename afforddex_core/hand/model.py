@@ -22,7 +22,7 @@ from afforddex_core.geometry.torch_rotations import rot6d_to_matrix
 from afforddex_core.hand.active_backward import NearPenetration, SphereOverlap, pair_signed_distance
 from afforddex_core.hand.config import HandConfig, HandConfigError, load_hand_config
 from afforddex_core.hand.link_geometry import LinkShape, from_description, from_mjcf_file, from_urdf_file
-from afforddex_core.hand.link_points import LinkPoints
+from afforddex_core.hand.link_points import LinkPoints, move_points
 from afforddex_core.hand.primitive_sdf import primitive_sdf
 from afforddex_core.hand.self_collision import inscribed_spheres, sphere_pair_mask
 from afforddex_core.hand.surface import sample_link_surfaces
@@ -275,10 +275,7 @@ class HandModel:
     @staticmethod
     def _apply(transforms: torch.Tensor, link: torch.Tensor, local: torch.Tensor, rotate_only: bool = False):
         b, n_links = transforms.shape[:2]
-        rows = transforms[:, :, :3, :].reshape(b, n_links, 12)
-        t = rows.index_select(1, link).view(b, -1, 3, 4)  # (B, P, 3, 4); index_select backpropagates cheaply
-        out = (t[..., :3] * local[None, :, None, :]).sum(-1)  # elementwise: far faster than P tiny matmuls
-        return out if rotate_only else out + t[..., 3]
+        return move_points(transforms[:, :, :3, :].reshape(b, n_links, 12), link, local, rotate_only)
 
     def surface_points(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(points (B, P, 3), normals (B, P, 3), link ids (P,)) on the hand surface, world frame."""
