@@ -56,6 +56,7 @@ class PlannerConfig:
     gfm_points: int = 512
     afm_steps: int = 10
     gfm_steps: int = 20
+    gfm_temperature: float | None = None  # the GFM's starting-noise scale (None: the checkpoint's)
     num_grasps: int = 8
     min_points: int = 64
     max_points: int = 200_000  # larger clouds are randomly thinned to this before sampling
@@ -282,9 +283,11 @@ class GraspPlanner:
         aff = torch.from_numpy(affordance[idx]).to(self.device)[None]
         text, direction = self._condition(instruction, 1)
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed + 1)
+        encoded = self.gfm.context(pts, aff, text, direction)  # once for every batch
         out = []
         for size in sizes:
-            x, origin = self.gfm.sample(pts, aff, text, direction, size, self.config.gfm_steps, gen)
+            x, origin = self.gfm.sample_in_context(encoded, size, self.config.gfm_steps, gen,
+                                                   temperature=self.config.gfm_temperature)
             out.append(self.coder.decode(x, origin))
         return out
 

@@ -107,6 +107,7 @@ def eval_models(
     objects: str = typer.Option("unseen", help="unseen: unseen-category test objects; val: seen-category ones; all: "
                                 "every object of --data (e.g. scenes of your own objects)"),
     afm_temperature: float = typer.Option(None, min=0.0, help="AFM starting-noise scale (default: the model's)"),
+    gfm_temperature: float = typer.Option(None, min=0.0, help="GFMs' starting-noise scale (default: each model's)"),
     affordance_only: bool = typer.Option(False, "--affordance-only", help="only the AFM Point IoU"),
     evaluator: Path = typer.Option(None, help="evaluator checkpoint for FID and R-precision (default: the shipped "
                                    "one where there is one)"),
@@ -128,7 +129,7 @@ def eval_models(
         raise typer.Exit(2)
     cfg = EvalConfig(data=str(data), release=str(release), split=split, stride=stride, grasps=grasps,
                      iterations=iterations, seed=seed, objects=objects, afm_temperature=afm_temperature,
-                     affordance_only=affordance_only, compiled=compiled)
+                     gfm_temperature=gfm_temperature, affordance_only=affordance_only, compiled=compiled)
     evaluator = evaluator or (d / "evaluator.pt" if (d / "evaluator.pt").is_file() else None)
     result = evaluate(cfg, afm or d / "afm.pt", {"GFM (affordance)": gfm or d / "gfm.pt",
                                                  "GFM (language only)": language_only or d / "gfm_language_only.pt"},

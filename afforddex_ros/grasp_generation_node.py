@@ -58,6 +58,9 @@ class GraspGenerationNode(Node):
             afm_steps=declare(self, "afm_steps", 10, "Euler steps of the affordance flow", low=1, high=1000),
             gfm_steps=declare(self, "gfm_steps", 20, "Euler steps of the grasp flow", low=1, high=1000),
             num_grasps=declare(self, "num_grasps", 8, "Grasps when a request asks for 0", low=1, high=256))
+        temperature = declare(self, "gfm_temperature", -1.0, "Starting-noise scale of the grasp flow (below 1: "
+                              "fewer, surer grasps; negative: the checkpoint's)", low=-1.0, high=10.0)
+        cfg = dataclasses.replace(cfg, gfm_temperature=temperature if temperature >= 0.0 else None)
         iterations = declare(self, "optimize_iterations", 200, "Affordance-guided optimisation steps", low=0,
                              high=10000)
         self.timeout = declare(self, "service_timeout_s", 30.0, "Wait for intention/affordance replies (s)",

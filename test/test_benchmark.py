@@ -8,7 +8,6 @@ import json
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -147,26 +146,23 @@ def test_method_and_split_names():
     assert model_path("gfm_ddpm", "open_set_b", Path("/nonexistent")) is None
 
 
-def test_ddpm_sampling_is_slower_than_flow_matching_as_measured():
-    """The same network: flow matching's 20 Euler steps against DDPM's 100 ancestral levels (each one
-    network call; `afforddex bench stages` also times DDIM at 20 steps)."""
-    torch.set_num_threads(2)
+def test_ddpm_sampling_calls_the_network_five_times_as_often_as_flow_matching():
+    """The same network: flow matching's 20 Euler steps against DDPM's 100 ancestral levels, each one network
+    call (what each costs is measured by `afforddex bench stages`, which also times DDIM at 20 steps)."""
     flow = GraspFlow(GFMConfig()).eval()
     ddpm = GraspFlow(GFMConfig(objective="ddpm")).eval()
     assert sum(p.numel() for p in flow.parameters()) == sum(p.numel() for p in ddpm.parameters())
     points, aff = torch.rand(1, 512, 3) * 0.1, torch.rand(1, 512)
     text, direction = torch.randn(1, 384), torch.zeros(1, 6)
 
-    def seconds(net, sampler, steps):
-        net.sample(points, aff, text, direction, 8, steps, sampler=sampler)
-        start = time.perf_counter()
+    def calls(net, sampler, steps) -> int:
+        count, velocity = [0], net.velocity
+        net.velocity = lambda *a: count.__setitem__(0, count[0] + 1) or velocity(*a)
         x, _ = net.sample(points, aff, text, direction, 8, steps, sampler=sampler)
-        assert torch.isfinite(x).all()
-        return time.perf_counter() - start
+        assert torch.isfinite(x).all() and x.shape == (8, 25)
+        return count[0]
 
-    fm, dp = seconds(flow, "euler", 20), seconds(ddpm, "ddpm", None)
-    print(f"flow matching 20 steps {fm:.3f} s, DDPM {diffusion.LEVELS} steps {dp:.3f} s")
-    assert dp > 2 * fm
+    assert (calls(flow, "euler", 20), calls(ddpm, "ddpm", None), calls(ddpm, "ddim", 20)) == (20, diffusion.LEVELS, 20)
     with pytest.raises(ValueError, match="samples with"):
         flow.sample(points, aff, text, direction, 2, sampler="ddpm")
 

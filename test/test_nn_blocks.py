@@ -123,6 +123,34 @@ def test_afm_temperature_scales_the_starting_noise():
         draw(1, -0.5)
 
 
+def test_gfm_temperature_scales_the_starting_noise_and_batches_share_one_encoding():
+    from afforddex_core.grasp.gfm import GFMConfig
+
+    torch.manual_seed(0)
+    gfm = GraspFlow(GFMConfig(text_dim=8)).eval()
+    pts, aff, text, direction = torch.rand(1, 128, 3) * 0.1, torch.rand(1, 128), torch.rand(1, 8), torch.zeros(1, 6)
+
+    def draw(seed: int, temperature: float | None, net: GraspFlow = gfm) -> torch.Tensor:
+        return net.sample(pts, aff, text, direction, 3, 2, torch.Generator().manual_seed(seed),
+                          temperature=temperature)[0]
+
+    assert torch.equal(draw(1, 0.0), draw(2, 0.0))  # no noise: every grasp the flow's path from zero
+    assert torch.allclose(draw(1, 0.0)[0], draw(1, 0.0)[2])
+    assert not torch.allclose(draw(1, 1.0), draw(1, 0.5))
+    assert torch.equal(draw(1, None), draw(1, 1.0))  # the config's default: the training prior
+    cooler = GraspFlow(GFMConfig(text_dim=8, temperature=0.5)).eval()
+    cooler.load_state_dict(gfm.state_dict())
+    assert torch.equal(draw(1, None, cooler), draw(1, 0.5))
+    with pytest.raises(ValueError, match="temperature"):
+        draw(1, -1.0)
+    # batches from one encoding: the first is what one call draws with the same generator, the next new grasps
+    gen = torch.Generator().manual_seed(3)
+    encoded = gfm.context(pts, aff, text, direction)
+    parts = [gfm.sample_in_context(encoded, 3, 2, gen)[0] for _ in range(2)]
+    whole = gfm.sample(pts, aff, text, direction, 3, 2, torch.Generator().manual_seed(3))[0]
+    assert torch.allclose(parts[0], whole) and not torch.allclose(parts[0], parts[1])
+
+
 def test_afm_predict_averages_subsets_of_a_large_cloud():
     torch.manual_seed(0)
     afm = AffordanceFlow(AFMConfig(text_dim=8, subset_points=64, subsets=3)).eval()

@@ -50,6 +50,7 @@ class EvalConfig:
     seed: int = 0
     objects: str = "unseen"  # unseen: the split's unseen-category test objects; val: its seen-category ones; all
     afm_temperature: float | None = None  # AFM starting-noise scale (None: the checkpoint's)
+    gfm_temperature: float | None = None  # GFMs' starting-noise scale (None: each checkpoint's)
     affordance_only: bool = False  # only the AFM Point IoU (no grasps)
     compiled: bool = False  # torch.compile the GFMs' networks and the optimisation (as PlannerConfig.compiled)
 
@@ -160,7 +161,8 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         idx = np.round(np.linspace(0, pts.shape[1] - 1, 512)).astype(int)
         for name, net in nets.items():
             with torch.no_grad():
-                x, origin = net.sample(pts[:, idx], affordance[None, idx], feats, onehot, cfg.grasps, cfg.gfm_steps, gen)
+                x, origin = net.sample(pts[:, idx], affordance[None, idx], feats, onehot, cfg.grasps, cfg.gfm_steps, gen,
+                                        temperature=cfg.gfm_temperature)
                 r, t, q = coder.decode(x, origin)
             refined = optimize_grasps(light, r, t, q, pts[0], affordance, ocfg)
             opt = (refined.rotation, refined.translation, refined.joints)
@@ -174,6 +176,8 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     return {"split": cfg.split, "objects": cfg.objects, "scenes": len(scenes), "affordance_items": len(ious),
             "point_iou": float(np.mean(ious)) if ious else float("nan"), "iou_threshold": 0.5,
             "afm_temperature": afm.cfg.temperature if cfg.afm_temperature is None else cfg.afm_temperature,
+            "gfm_temperatures": {n: net.cfg.temperature if cfg.gfm_temperature is None else cfg.gfm_temperature
+                                 for n, net in nets.items()},
             "afm_inference": f"{afm.cfg.subsets} random {afm.cfg.subset_points}-point subsets, averaged"
                              + ("" if afm.cfg.calibration.identity else
                                 f"; calibrated: mean over {afm.cfg.smoothing_neighbours} nearest points, raw level "
@@ -191,6 +195,7 @@ def table(result: dict) -> str:
              f"AFM Point IoU (threshold {result['iou_threshold']}) {result['point_iou']:.3f} over "
              f"{result['affordance_items']} maps (the ground-truth part mask as a predictor, an oracle: "
              f"{result['part_mask_oracle_iou']:.3f}); AFM noise temperature {result.get('afm_temperature', 1.0)}; "
+             f"GFM noise temperatures {result.get('gfm_temperatures', 'not recorded')}; "
              f"AFM inference: {result.get('afm_inference', 'not recorded')}",
              "",
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "

@@ -47,6 +47,9 @@ class GFMConfig:
     use_affordance: bool = True
     objective: str = "flow"  # flow | ddpm
     levels: int = diffusion.LEVELS  # ddpm only
+    # standard deviation of the flow sampler's starting noise (1: the training prior, the paper's); below 1 the
+    # samples keep nearer the data's modes, fewer and surer grasps. Not used by the ddpm objective's samplers
+    temperature: float = 1.0
     pointnet: PointNet2Config = field(default_factory=_gfm_pointnet)
 
     def to_dict(self) -> dict:
@@ -109,22 +112,36 @@ class GraspFlow(nn.Module):
     @torch.no_grad()
     def sample(self, points: torch.Tensor, affordance: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
                count: int, steps: int | None = None, generator: torch.Generator | None = None,
-               sampler: str | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+               sampler: str | None = None, temperature: float | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """`count` grasp vectors per cloud: (B * count, grasp_dim) and the origins (B * count, 3).
-        sampler: euler (flow matching), ddpm (all levels; `steps` unused) or ddim (`steps` levels)."""
+        sampler: euler (flow matching), ddpm (all levels; `steps` unused) or ddim (`steps` levels);
+        `temperature`: the euler sampler's starting-noise scale (default: the config's)."""
+        return self.sample_in_context(self.context(points, affordance, text, direction), count, steps, generator,
+                                      sampler, temperature)
+
+    @torch.no_grad()
+    def sample_in_context(self, encoded: tuple[torch.Tensor, torch.Tensor], count: int, steps: int | None = None,
+                          generator: torch.Generator | None = None,
+                          sampler: str | None = None,
+                          temperature: float | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """`sample` from clouds already encoded by `context` ((origins, tokens)): batches of grasps for one
+        request encode its cloud once."""
         sampler = sampler or SAMPLERS[self.cfg.objective][0]
         if sampler not in SAMPLERS[self.cfg.objective]:
             raise ValueError(f"a {self.cfg.objective} GFM samples with {SAMPLERS[self.cfg.objective]}, not {sampler!r}")
-        origin, context = self.context(points, affordance, text, direction)
-        b = points.shape[0]
-        x0 = torch.randn(b * count, self.cfg.grasp_dim, generator=generator, device=points.device)
+        scale = self.cfg.temperature if temperature is None else temperature
+        if not scale >= 0.0:
+            raise ValueError(f"temperature must be >= 0, got {scale}")
+        origin, context = encoded
+        b = context.shape[0]
+        x0 = torch.randn(b * count, self.cfg.grasp_dim, generator=generator, device=context.device)
         context = context.repeat_interleave(count, dim=0)
 
         def net(x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:  # the velocity, or the clean estimate
             return self.velocity(context, x, t)
 
         if sampler == "euler":
-            x1 = euler_sample(net, x0, steps or self.cfg.steps)
+            x1 = euler_sample(net, x0 * scale, steps or self.cfg.steps)
         elif sampler == "ddpm":
             x1 = diffusion.ddpm_sample(net, x0, self.cfg.levels, generator)
         else:
