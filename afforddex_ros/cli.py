@@ -13,7 +13,7 @@ from afforddex_ros.cli_data import data_app
 from afforddex_ros.cli_eval import eval_app
 from afforddex_ros.cli_plan import bench_app, plan
 from afforddex_ros.cli_train import ensemble_afm, train
-from afforddex_ros.cli_tune import calibrate_afm, tune_afm
+from afforddex_ros.cli_tune import calibrate_afm, calibrate_gfm, tune_afm
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="AffordDex: language-guided dexterous grasping.")
 app.add_typer(eval_app, name="eval")
@@ -22,6 +22,7 @@ app.command("train")(train)
 app.command("ensemble-afm")(ensemble_afm)
 app.command("tune-afm")(tune_afm)
 app.command("calibrate-afm")(calibrate_afm)
+app.command("calibrate-gfm")(calibrate_gfm)
 app.add_typer(bench_app, name="bench")
 app.command("plan")(plan)
 

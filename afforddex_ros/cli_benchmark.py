@@ -15,7 +15,8 @@ def _fail(message: str) -> None:
 
 
 def run_tables(split_name: str, methods_text: str, data: Path, release: Path, stride: int, grasps: int,
-               iterations: int, seed: int, out: Path, models_root: Path, merge: bool = False) -> None:
+               iterations: int, seed: int, out: Path, models_root: Path, merge: bool = False,
+               gfm_temperature: float = 1.0) -> None:
     from afforddex_core.benchmark.charts import bar_charts
     from afforddex_core.benchmark.methods import parse_methods, parse_split
     from afforddex_core.benchmark.run import BenchConfig, merge_results, run_benchmark
@@ -29,7 +30,8 @@ def run_tables(split_name: str, methods_text: str, data: Path, release: Path, st
         _fail(f"{data} has no index.json: rebuild the dataset first (`afforddex data rebuild`)")
     out.mkdir(parents=True, exist_ok=True)
     base = BenchConfig(data=str(data), release=str(release), split=split, models_root=str(models_root),
-                       stride=stride, grasps=grasps, iterations=iterations, seed=seed)
+                       stride=stride, grasps=grasps, iterations=iterations, seed=seed,
+                       gfm_temperature=gfm_temperature)
     import dataclasses
 
     earlier = json.loads((out / f"{split}.json").read_text()) if merge and (out / f"{split}.json").is_file() else None

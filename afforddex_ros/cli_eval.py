@@ -23,6 +23,8 @@ def eval_benchmark(
     stride: int = typer.Option(2, min=1, help="every n-th test object"),
     grasps: int = typer.Option(4, min=1, help="grasps a scene and method"),
     iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
+    gfm_temperature: float = typer.Option(1.0, min=0.0, help="starting-noise scale of every flow GFM (1: the "
+                                          "paper's protocol), whatever each checkpoint samples at elsewhere"),
     seed: int = typer.Option(0),
     out: Path = typer.Option(Path("benchmark/results"), help="folder for SPLIT.md, SPLIT.json, SPLIT_bars.png"),
     models_root: Path = typer.Option(Path("benchmark"), help="benchmark models (ROOT/SPLIT/KEY/model.pt)"),
@@ -35,7 +37,8 @@ def eval_benchmark(
     if split is None:
         typer.echo(ctx.get_help())
         raise typer.Exit(0)
-    run_tables(split, methods, data, release, stride, grasps, iterations, seed, out, models_root, merge)
+    run_tables(split, methods, data, release, stride, grasps, iterations, seed, out, models_root, merge,
+               gfm_temperature)
 
 
 @eval_app.command("intention")

@@ -18,12 +18,13 @@ COMPILE_HELP = ("torch.compile the GFM's network and the optimisation's steps: a
 
 
 def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int, gfm_steps: int, seed: int,
-             table_z: float | None = 0.0, compiled: bool = False):
+             table_z: float | None = 0.0, compiled: bool = False, gfm_temperature: float | None = None):
     import dataclasses
 
     from afforddex_core.planner import GraspPlanner, PlannerConfig
 
-    cfg = PlannerConfig(afm_steps=afm_steps, gfm_steps=gfm_steps, seed=seed, compiled=compiled)
+    cfg = PlannerConfig(afm_steps=afm_steps, gfm_steps=gfm_steps, seed=seed, compiled=compiled,
+                        gfm_temperature=gfm_temperature)
     cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations, table_z=table_z))
     return GraspPlanner(afm, gfm, cfg)
 
@@ -42,6 +43,8 @@ def plan(
     table_top_z: float = typer.Option(0.0, help="z of the table top in the cloud's frame (m): hands stay above it"),
     no_table: bool = typer.Option(False, "--no-table", help="no table below the object (drops the table term)"),
     compiled: bool = typer.Option(False, "--compile", help=COMPILE_HELP),
+    gfm_temperature: float = typer.Option(None, min=0.0, help="the grasp flow's starting-noise scale (default: "
+                                          "the checkpoint's; the shipped GFM's 0.5; 1: the training prior)"),
 ) -> None:
     """Plan grasps for a command on a cloud; print them and draw a PNG."""
     from afforddex_core.perception.cloud_files import read_cloud
@@ -50,7 +53,8 @@ def plan(
 
     try:
         points = read_cloud(cloud)
-        planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z, compiled)
+        planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z, compiled,
+                           gfm_temperature)
         result = planner.plan(points, command=command, num_grasps=grasps)
     except (PlanningError, ValueError, FileNotFoundError) as err:
         typer.echo(f"error: {err}", err=True)

@@ -1,5 +1,6 @@
 """`afforddex tune-afm` and `afforddex calibrate-afm`: choose an AFM's inference settings on held-out
-categories, and write an AFM checkpoint that uses them."""
+categories, and write an AFM checkpoint that uses them; `afforddex calibrate-gfm`: a GFM checkpoint that samples
+at another temperature."""
 
 from __future__ import annotations
 
@@ -84,3 +85,27 @@ def calibrate_afm(
     c = state["calibration"]
     typer.echo(f"wrote {out} (temperature {c['temperature']:g}, {c['neighbours']} neighbours, level "
                f"{c['level']:g}) and {card}")
+
+
+def calibrate_gfm(
+    gfm: Path = typer.Argument(..., help="GFM checkpoint whose weights to keep (flow objective)"),
+    temperature: float = typer.Option(..., min=0.0, help="starting-noise scale of the flow sampler (1: the prior)"),
+    out: Path = typer.Option(None, help="GFM checkpoint to write (default: replace GFM in place)"),
+    chosen_on: str = typer.Option("", help="what the temperature was chosen on, for the card"),
+) -> None:
+    """Write a GFM checkpoint that samples at `temperature`; its card (new, or the one beside it) says so."""
+    from afforddex_core.training.calibrated_file import write_gfm_temperature
+    from afforddex_core.training.cards import note_gfm_temperature
+
+    out = out or gfm
+    try:
+        state = write_gfm_temperature(gfm, temperature, chosen_on, out)
+    except (FileNotFoundError, ValueError, KeyError) as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
+    args = sys.argv[1:]
+    if "--chosen-on" in args:  # the card gives it on its own
+        i = args.index("--chosen-on")
+        args = args[:i] + args[i + 2:]
+    card = note_gfm_temperature(out, state, " ".join(["afforddex", *args]))
+    typer.echo(f"wrote {out} (temperature {temperature:g}) and {card}")

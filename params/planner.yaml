@@ -15,6 +15,7 @@ grasp_generation:
     gfm_checkpoint: ""
     afm_steps: 10
     gfm_steps: 20
+    gfm_temperature: -1.0  # the GFM's starting-noise scale; negative: the checkpoint's (the shipped GFM: 0.5)
     num_grasps: 8
     optimize_iterations: 200
     compile: false  # true: torch.compile the GFM and the optimisation (~0.6 s less a request; ~1 min at start)

@@ -106,3 +106,32 @@ def test_the_cli_writes_a_calibrated_afm_and_refuses_other_models(tmp_path):
     res = CliRunner().invoke(app, ["calibrate-afm", str(tmp_path / "g.pt"), "--level", "0.4", "--out",
                                    str(tmp_path / "x.pt")])
     assert res.exit_code == 2 and "takes an AFM" in res.output and not (tmp_path / "x.pt").exists()
+
+
+def test_calibrate_gfm_sets_the_sampling_temperature_and_keeps_the_weights(tmp_path):
+    import shutil
+
+    from typer.testing import CliRunner
+
+    from afforddex_core.model_files import shipped_dir
+    from afforddex_ros.cli import app
+
+    src = tmp_path / "gfm.pt"
+    shutil.copy(shipped_dir() / "gfm.pt", src)
+    (tmp_path / "gfm.md").write_text("# a GFM card\n")
+    run = CliRunner().invoke(app, ["calibrate-gfm", str(src), "--temperature", "0.3", "--out", str(tmp_path / "c.pt"),
+                                   "--chosen-on", "a test"])
+    assert run.exit_code == 0, run.output
+    before, _ = load_model(src)
+    after, meta = load_model(tmp_path / "c.pt")
+    assert after.cfg.temperature == 0.3 and meta["calibration"]["chosen_on"] == "a test"
+    assert all(torch.equal(v, before.state_dict()[k]) for k, v in after.state_dict().items())
+    assert "sampling temperature 0.3" in (tmp_path / "c.md").read_text()
+    run = CliRunner().invoke(app, ["calibrate-gfm", str(src), "--temperature", "0.4"])  # in place: the card grows
+    assert run.exit_code == 0, run.output
+    assert load_model(src)[0].cfg.temperature == 0.4
+    assert (tmp_path / "gfm.md").read_text().startswith("# a GFM card\n") and "temperature 0.4" in (
+        tmp_path / "gfm.md").read_text()
+    afm = CliRunner().invoke(app, ["calibrate-gfm", str(shipped_dir() / "afm.pt"), "--temperature", "0.5",
+                                   "--out", str(tmp_path / "x.pt")])
+    assert afm.exit_code == 2 and "calibrate-gfm takes a GFM" in afm.output and not (tmp_path / "x.pt").exists()

@@ -79,6 +79,10 @@ def test_same_seed_same_numbers_whatever_else_runs(scenes):
     assert _figures(merged) == _figures(both) and list(merged["methods"])[2:] == ["ours", "gt_affordance"]
     with pytest.raises(ValueError, match="another configuration"):
         merge_results(alone, dict(ours, config={**ours["config"], "iterations": 11}))
+    before_option = dict(alone, config={k: v for k, v in alone["config"].items() if k != "gfm_temperature"})
+    assert _figures(merge_results(before_option, ours)) == _figures(both)  # those results sampled at 1, as now
+    with pytest.raises(ValueError, match="another configuration"):
+        merge_results(alone, dict(ours, config={**ours["config"], "gfm_temperature": 0.5}))
     other_seed = run_benchmark(_cfg(scenes, stride=4, iterations=10, seed=1), [METHODS["gt_affordance"]])
     assert _figures(other_seed)["gt_affordance"] != _figures(alone)["gt_affordance"]
 

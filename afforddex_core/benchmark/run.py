@@ -51,6 +51,9 @@ class BenchConfig:
     iterations: int = 200
     afm_steps: int = 10
     gfm_steps: int = 20
+    # every flow GFM samples at this starting-noise scale, whatever its checkpoint says, so that the methods
+    # compare alike (1: the training prior, the paper's protocol; the shipped GFMs sample at 0.5 elsewhere)
+    gfm_temperature: float = 1.0
     seed: int = 0
     evaluator: str | None = None  # for FID and R-precision (None: the shipped one)
 
@@ -175,7 +178,8 @@ class Benchmark:
             with torch.no_grad():
                 x, origin = self.models[gfm_key].sample(
                     case.points[:, idx], maps[source][None, idx], text, case.direction, self.cfg.grasps,
-                    self.cfg.gfm_steps, _generator(self.cfg.seed, index, f"{gfm_key}/{sampler}"), sampler=sampler)
+                    self.cfg.gfm_steps, _generator(self.cfg.seed, index, f"{gfm_key}/{sampler}"), sampler=sampler,
+                    temperature=self.cfg.gfm_temperature)
                 raw = self.coder.decode(x, origin)
             sampled = time.perf_counter() - start
             refined, optimised = None, 0.0
@@ -223,7 +227,8 @@ def merge_results(old: dict, new: dict) -> dict:
     """`new` with the method rows of `old` that it lacks, when both ran with the same configuration (the
     rows are independent of each other: the same seed gives a method the same numbers in any company).
     Rows come in the order references, then METHODS."""
-    if old.get("config") != new["config"] or old.get("split") != new["split"]:
+    earlier = {"gfm_temperature": 1.0, **old.get("config", {})}  # results from before the option sampled at 1
+    if earlier != new["config"] or old.get("split") != new["split"]:
         raise ValueError("the earlier result ran with another configuration; run without merging")
     rows = {**old["methods"], **new["methods"]}
     order = [*REFERENCES, *METHODS]

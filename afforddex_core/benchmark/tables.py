@@ -53,7 +53,8 @@ def _preamble(result: dict) -> list[str]:
     every = "every test object" if cfg["stride"] == 1 else f"1 test object in {cfg['stride']}"
     return [f"Test scenes of {which}: {result['scenes']} ({every}{models}); "
             f"{cfg['grasps']} grasps a scene and method; seed {cfg['seed']}; AFM {cfg['afm_steps']} steps, GFM "
-            f"{cfg['gfm_steps']} steps, {cfg['iterations']} optimisation iterations.", ""]
+            f"{cfg['gfm_steps']} steps (starting-noise temperature {cfg.get('gfm_temperature', 1.0):g}), "
+            f"{cfg['iterations']} optimisation iterations.", ""]
 
 
 def main_table(result: dict) -> str:

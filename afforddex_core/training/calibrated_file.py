@@ -1,5 +1,6 @@
 """Write an AFM checkpoint with other inference settings (`afforddex calibrate-afm`): the starting-noise
-temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`.
+temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`; and a GFM
+checkpoint with another starting-noise temperature (`afforddex calibrate-gfm`).
 
 The weights, train config and data hash are the source's (model.pt, last.pt or an epoch checkpoint, kept in
 half precision as model.pt is); the model config gets the new settings and `calibration` records where they
@@ -47,5 +48,27 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
 
 def write_calibrated(source: Path, settings: InferenceSettings, out: Path) -> dict:
     state = calibrated_state(checkpoint.load(Path(source)), settings, str(source))
+    checkpoint.save_atomic(state, Path(out))
+    return state
+
+
+def gfm_state_with_temperature(source: dict, temperature: float, chosen_on: str, source_path: str) -> dict:
+    """The checkpoint of `source` (a loaded GFM checkpoint, flow objective) sampling at `temperature`."""
+    if source.get("kind") != "gfm":
+        raise ValueError(f"{source_path} is a {source.get('kind')!r} checkpoint; calibrate-gfm takes a GFM")
+    if not temperature >= 0.0:
+        raise ValueError(f"temperature must be >= 0, got {temperature}")
+    state = checkpoint.inference_state(source)
+    cfg = dict(state["model_config"])
+    if cfg.get("objective", "flow") != "flow":
+        raise ValueError(f"{source_path} is a {cfg['objective']} GFM: only the flow sampler has a temperature")
+    cfg["temperature"] = float(temperature)
+    state["model_config"] = cfg
+    state["calibration"] = {"source": source_path, "chosen_on": chosen_on, "temperature": float(temperature)}
+    return state
+
+
+def write_gfm_temperature(source: Path, temperature: float, chosen_on: str, out: Path) -> dict:
+    state = gfm_state_with_temperature(checkpoint.load(Path(source)), temperature, chosen_on, str(source))
     checkpoint.save_atomic(state, Path(out))
     return state

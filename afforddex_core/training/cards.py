@@ -83,6 +83,20 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
     return card
 
 
+def note_gfm_temperature(out: Path, state: dict, command: str) -> Path:
+    """Say on `out`'s card (a new one, or a line added to the card already there, e.g. a shipped GFM's) at what
+    temperature it samples and where that came from (`afforddex calibrate-gfm`)."""
+    cal = state["calibration"]
+    line = (f"- sampling temperature {cal['temperature']:g} (the flow sampler's starting-noise scale; weights of "
+            f"`{cal['source']}`), chosen on: {cal['chosen_on'] or 'given by hand'}; command: `{command}`")
+    card = out.with_suffix(".md")
+    if card.is_file():
+        card.write_text(card.read_text().rstrip("\n") + "\n\n" + line + "\n")
+    else:
+        card.write_text(f"# Grasp Flow Matching with a chosen sampling temperature: {out.stem}\n\n{line}\n")
+    return card
+
+
 def _fmt(v) -> str:
     try:
         f = float(v)
