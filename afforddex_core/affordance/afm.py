@@ -24,14 +24,7 @@ from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
 from afforddex_core.nn.flow import euler_sample, interpolate, sample_times, velocity_target
 from afforddex_core.nn.perceiver import PerceiverIO
-from afforddex_core.nn.pointnet2 import PointNet2Config, PointNet2Segmenter, SAScale, mlp
-
-
-def object_level_pointnet(base: PointNet2Config = PointNet2Config()) -> PointNet2Config:
-    """The AFM's PointNet++ with a third set abstraction at the scale of a whole object (8 centres, 16 cm
-    radius): every point's features then reach about 30 cm, not only the 13 cm of the two default levels, so
-    that a part can be told by where it lies on the object (`afforddex train afm --object-level`)."""
-    return replace(base, centres=(*base.centres, 8), scales=(*base.scales, (SAScale(0.16, 32, (128, 256)),)))
+from afforddex_core.nn.pointnet2 import PointNet2Config, PointNet2Segmenter, mlp
 
 
 @dataclass(frozen=True)

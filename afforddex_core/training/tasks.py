@@ -9,7 +9,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig, object_level_pointnet
+from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
 from afforddex_core.affordance.metrics import point_iou
 from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator, hand_object_cloud
 from afforddex_core.grasp.encoding import GraspCoder
@@ -60,9 +60,8 @@ class Task:
 class AFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
-        extra = {"pointnet": object_level_pointnet()} if cfg.object_level else {}
         self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals,
-                                              mask_category=cfg.mask_category, **extra))
+                                                    mask_category=cfg.mask_category))
 
     def loss(self, batch, model, generator):
         dev = next(model.parameters()).device
