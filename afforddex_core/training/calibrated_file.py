@@ -24,16 +24,25 @@ class InferenceSettings:
     chosen_on: str = ""  # what the settings were chosen on (a tuning JSON, a split), for the card
 
 
+def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
+    """(inference state of `source`, a copy of its model config to change), or ValueError for another kind."""
+    if source.get("kind") != kind:
+        raise ValueError(f"{source_path} is a {source.get('kind')!r} checkpoint; {refusal}")
+    state = checkpoint.inference_state(source)
+    return state, dict(state["model_config"])
+
+
+def _temperature(value: float) -> float:
+    if not value >= 0.0:
+        raise ValueError(f"temperature must be >= 0, got {value}")
+    return float(value)
+
+
 def calibrated_state(source: dict, settings: InferenceSettings, source_path: str) -> dict:
     """The checkpoint of `source` (a loaded AFM checkpoint) with `settings` in its model config."""
-    if source.get("kind") != "afm":
-        raise ValueError(f"{source_path} is a {source.get('kind')!r} checkpoint; calibrate-afm takes an AFM")
-    state = checkpoint.inference_state(source)
-    cfg = dict(state["model_config"])
+    state, cfg = _inference_copy(source, "afm", "calibrate-afm takes an AFM", source_path)
     if settings.temperature is not None:
-        if not settings.temperature >= 0.0:
-            raise ValueError(f"temperature must be >= 0, got {settings.temperature}")
-        cfg["temperature"] = float(settings.temperature)
+        cfg["temperature"] = _temperature(settings.temperature)
     if settings.level is not None:
         cfg["calibration_level"] = float(settings.level)
     if settings.neighbours is not None:
@@ -54,17 +63,13 @@ def write_calibrated(source: Path, settings: InferenceSettings, out: Path) -> di
 
 def gfm_state_with_temperature(source: dict, temperature: float, chosen_on: str, source_path: str) -> dict:
     """The checkpoint of `source` (a loaded GFM checkpoint, flow objective) sampling at `temperature`."""
-    if source.get("kind") != "gfm":
-        raise ValueError(f"{source_path} is a {source.get('kind')!r} checkpoint; calibrate-gfm takes a GFM")
-    if not temperature >= 0.0:
-        raise ValueError(f"temperature must be >= 0, got {temperature}")
-    state = checkpoint.inference_state(source)
-    cfg = dict(state["model_config"])
+    state, cfg = _inference_copy(source, "gfm", "calibrate-gfm takes a GFM", source_path)
+    temperature = _temperature(temperature)
     if cfg.get("objective", "flow") != "flow":
         raise ValueError(f"{source_path} is a {cfg['objective']} GFM: only the flow sampler has a temperature")
-    cfg["temperature"] = float(temperature)
+    cfg["temperature"] = temperature
     state["model_config"] = cfg
-    state["calibration"] = {"source": source_path, "chosen_on": chosen_on, "temperature": float(temperature)}
+    state["calibration"] = {"source": source_path, "chosen_on": chosen_on, "temperature": temperature}
     return state
 
 
