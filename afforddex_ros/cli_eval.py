@@ -105,6 +105,7 @@ def eval_models(
     gfm: Path = typer.Option(None, help="GFM checkpoint (default: the shipped one)"),
     language_only: Path = typer.Option(None, help="language-only GFM (default: the shipped one)"),
     stride: int = typer.Option(2, min=1, help="every n-th unseen test object"),
+    offset: int = typer.Option(0, min=0, help="from the n-th (below --stride; --stride 2 --offset 1: the other half)"),
     grasps: int = typer.Option(4, min=1, help="grasps sampled per group"),
     iterations: int = typer.Option(200, min=0, help="optimisation iterations"),
     objects: str = typer.Option("unseen", help="unseen: unseen-category test objects; val: seen-category ones; all: "
@@ -130,7 +131,10 @@ def eval_models(
     if objects not in ("unseen", "val", "all"):
         typer.echo("error: --objects must be unseen, val or all", err=True)
         raise typer.Exit(2)
-    cfg = EvalConfig(data=str(data), release=str(release), split=split, stride=stride, grasps=grasps,
+    if offset >= stride:
+        typer.echo(f"error: --offset must be below --stride ({stride})", err=True)
+        raise typer.Exit(2)
+    cfg = EvalConfig(data=str(data), release=str(release), split=split, stride=stride, offset=offset, grasps=grasps,
                      iterations=iterations, seed=seed, objects=objects, afm_temperature=afm_temperature,
                      gfm_temperature=gfm_temperature, affordance_only=affordance_only, compiled=compiled)
     evaluator = evaluator or (d / "evaluator.pt" if (d / "evaluator.pt").is_file() else None)

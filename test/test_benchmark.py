@@ -135,6 +135,10 @@ def test_eval_scenes_take_a_splits_objects_or_all_of_a_scene_directory(scenes):
     assert names == sorted(indexed) and {s["object"] for s in unseen} <= indexed  # all: every object, once
     assert all(s["scene"] == f"{s['object']}_s0" for s in every)  # each object's first scene
     assert eval_scenes(data, "open_set_a", "all", 2) == every[::2]
+    other = eval_scenes(data, "open_set_a", "all", 2, offset=1)  # the half stride 2 leaves out
+    assert other == every[1::2] and len(other) + len(every[::2]) == len(every)
+    with pytest.raises(ValueError, match="offset must"):
+        eval_scenes(data, "open_set_a", "all", 2, offset=2)
     with pytest.raises(ValueError, match="objects must be"):
         eval_scenes(data, "open_set_a", "train", 1)
 

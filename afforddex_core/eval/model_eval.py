@@ -8,7 +8,7 @@ affordance-guided optimisation; max penetration (object surface samples), simula
 criteria), Q1 (eval/force_closure.py), the hand chamfer to the nearest ground-truth grasp (all four per
 grasp by benchmark/scene.score), the diversity of the group's samples and the hand chamfer moved by the
 optimisation. Objects are taken in name order, every
-`stride`-th, so that runs are reproducible and sized to fit.
+`stride`-th from the `offset`-th, so that runs are reproducible and sized to fit.
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ class EvalConfig:
     release: str
     split: str = "open_set_a"
     stride: int = 2  # every stride-th unseen test object
+    offset: int = 0  # from the offset-th (0 <= offset < stride)
     grasps: int = 4  # samples per group
     iterations: int = 200
     afm_steps: int = 10
@@ -90,12 +91,15 @@ class MethodResult:
         return out
 
 
-def eval_scenes(data: str | Path, split: str, objects: str, stride: int) -> list[dict]:
+def eval_scenes(data: str | Path, split: str, objects: str, stride: int, offset: int = 0) -> list[dict]:
     """The first scene of each chosen object of `split` ("unseen": its unseen-category test objects; "val": its
     seen-category ones; "all": every object of `data`, e.g. a scene directory of one's own held-out objects), in
-    object-name order, every `stride`-th."""
+    object-name order, every `stride`-th from the `offset`-th (so `stride` 2, `offset` 1 is the half that
+    `stride` 2 alone leaves out)."""
     if objects not in ("unseen", "val", "all"):
         raise ValueError(f"objects must be 'unseen', 'val' or 'all', got {objects!r}")
+    if not 0 <= offset < stride:
+        raise ValueError(f"offset must lie in [0, stride), got offset {offset} with stride {stride}")
     index = json.loads(Path(data, "index.json").read_text())
     if objects == "all":
         chosen = {s["object"] for s in index}
@@ -106,7 +110,7 @@ def eval_scenes(data: str | Path, split: str, objects: str, stride: int) -> list
     for s in index:  # the first scene of each chosen object
         if s["object"] in chosen and s["object"] not in first and s["grasps"] > 0:
             first[s["object"]] = s
-    return [first[o] for o in sorted(first)][::stride]
+    return [first[o] for o in sorted(first)][offset::stride]
 
 
 def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print,
@@ -128,7 +132,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     if cfg.compiled:
         for net in nets.values():
             net.compile_velocity()
-    scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride)
+    scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride, cfg.offset)
     ious: list[float] = []
     part_ious: list[float] = []  # the ground-truth part mask as a predictor: an oracle reference
     results = {name: MethodResult(name) for name in nets}
