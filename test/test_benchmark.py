@@ -123,10 +123,11 @@ def test_eval_models_scores_raw_and_optimised_grasps_reproducibly(scenes):
     for stage in ("raw", "opt"):
         assert 0.0 <= m[f"{stage}_sim_paper_pct"] <= 100.0 and m[f"{stage}_q1"] >= 0.0
     assert "| affordance | GFM + optimisation |" in table(r)
-    by = r["point_iou_by_category"]  # the per-category figures make up the whole
-    assert sum(c["maps"] for c in by.values()) == r["affordance_items"]
-    assert abs(sum(c["maps"] * c["point_iou"] for c in by.values()) / r["affordance_items"] - r["point_iou"]) < 1e-9
-    assert all(f"| {c} | {v['maps']} |" in table(r) for c, v in by.items())
+    for by in (r["point_iou_by_category"], r["point_iou_by_part"]):  # either breakdown makes up the whole
+        assert sum(c["maps"] for c in by.values()) == r["affordance_items"]
+        assert abs(sum(c["maps"] * c["point_iou"] for c in by.values()) / r["affordance_items"] - r["point_iou"]) < 1e-9
+        assert all(f"| {c} | {v['maps']} |" in table(r) for c, v in by.items())
+    assert {k.split("/")[0] for k in r["point_iou_by_part"]} == set(r["point_iou_by_category"])
 
 
 def test_eval_scenes_take_a_splits_objects_or_all_of_a_scene_directory(scenes):

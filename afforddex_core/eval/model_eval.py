@@ -135,7 +135,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride, cfg.offset)
     ious: list[float] = []
     part_ious: list[float] = []  # the ground-truth part mask as a predictor: an oracle reference
-    map_categories: list[str] = []  # each map's category, for the per-category figures
+    map_groups: list[tuple[str, str]] = []  # each map's category and part, for the per-category figures
     results = {name: MethodResult(name) for name in nets}
     gen = torch.Generator().manual_seed(cfg.seed)
     for s in tqdm(scenes, desc="scenes"):
@@ -151,7 +151,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
             gt = torch.from_numpy(z["affordance"][g].astype(np.float32))[None]
             ious.append(float(point_iou(pred[None], gt)))
             part_ious.append(float(point_iou(torch.from_numpy(z["part_mask"][g].astype(np.float32))[None], gt)))
-            map_categories.append(meta["category"])
+            map_groups.append((meta["category"], group["part"]))
         if cfg.affordance_only:
             continue
         # grasps for the group of the scene's first grasp, on the predicted affordance
@@ -189,27 +189,31 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                                 f"; calibrated: mean over {afm.cfg.smoothing_neighbours} nearest points, raw level "
                                 f"{afm.cfg.calibration_level:g} -> 0.5"),
             "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
-            "point_iou_by_category": iou_by_category(map_categories, ious, part_ious),
+            "point_iou_by_category": iou_by_key([c for c, _ in map_groups], ious, part_ious),
+            "point_iou_by_part": iou_by_key([f"{c}/{p}" for c, p in map_groups], ious, part_ious),
             "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()},
             "feature_metrics": {} if features is None else features.summary(cfg.seed)}
 
 
-def iou_by_category(categories: list[str], ious: list[float], oracle: list[float]) -> dict[str, dict]:
-    """Per category: its maps, the AFM's mean Point IoU and the part-mask oracle's, in name order."""
+def iou_by_key(keys: list[str], ious: list[float], oracle: list[float]) -> dict[str, dict]:
+    """Per key (a category, or "category/part"): its maps, the AFM's mean Point IoU and the part-mask oracle's, in
+    name order."""
     out = {}
-    for c in sorted(set(categories)):
-        pick = [i for i, k in enumerate(categories) if k == c]
+    for c in sorted(set(keys)):
+        pick = [i for i, k in enumerate(keys) if k == c]
         out[c] = {"maps": len(pick), "point_iou": float(np.mean([ious[i] for i in pick])),
                   "part_mask_oracle_iou": float(np.mean([oracle[i] for i in pick]))}
     return out
 
 
-def category_table(result: dict) -> str:
-    """A Markdown table of an evaluate() result's per-category Point IoU ("" for a result without it)."""
-    rows = result.get("point_iou_by_category") or {}
+def category_table(result: dict, key: str = "category") -> str:
+    """A Markdown table of an evaluate() result's Point IoU per category ("category") or per category and part
+    ("part"); "" for a result without it."""
+    rows = result.get(f"point_iou_by_{key}") or {}
     if not rows:
         return ""
-    lines = ["| category | maps | AFM Point IoU | part-mask oracle |", "|---|---|---|---|"]
+    lines = [f"| {'category' if key == 'category' else 'category/part'} | maps | AFM Point IoU | part-mask oracle |",
+             "|---|---|---|---|"]
     lines += [f"| {c} | {r['maps']} | {r['point_iou']:.3f} | {r['part_mask_oracle_iou']:.3f} |" for c, r in rows.items()]
     return "\n".join(lines)
 
@@ -224,7 +228,7 @@ def table(result: dict) -> str:
              f"{result['part_mask_oracle_iou']:.3f}); AFM noise temperature {result.get('afm_temperature', 1.0)}; "
              f"GFM noise temperatures {result.get('gfm_temperatures', 'not recorded')}; "
              f"AFM inference: {result.get('afm_inference', 'not recorded')}",
-             "", *([category_table(result), ""] if result.get("point_iou_by_category") else []),
+             "", *[f"{t}\n" for t in (category_table(result), category_table(result, "part")) if t],
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
              "sim success, all six (%) | Q1 | CD to the nearest ground truth (cm) | dt (cm) | dr (deg) | dq (deg) | "
              "hand moved by optimisation (cm) |",
