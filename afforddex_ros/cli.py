@@ -334,26 +334,22 @@ def view(
         raise typer.Exit(2) from err
     scene = PlanScene(server, HandModel(load_hand_config("leap_right")))
     typer.echo(f"viewer at http://{host}:{server.get_port()} (Ctrl-C stops)", err=False)
+    code = 0
     try:
         if view_plan is not None:
             scene.show(view_plan)
             while True:
                 time.sleep(1.0)
-        import rclpy
-
+        from afforddex_ros.node_main import run_node
         from afforddex_ros.viewer_live import LiveViewer
 
-        rclpy.init()  # the shell's ROS network: where the suite publishes
-        node = LiveViewer(scene)
-        try:
-            rclpy.spin(node)
-        finally:
-            node.destroy_node()
-            rclpy.try_shutdown()
+        # the shell's ROS network (where the suite publishes); SIGINT and SIGTERM stop it cleanly
+        code = run_node(lambda: LiveViewer(scene))
     except KeyboardInterrupt:
         pass
     finally:
         server.stop()
+    raise typer.Exit(code)
 
 
 @app.command("bench-ik")

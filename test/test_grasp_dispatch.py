@@ -142,7 +142,9 @@ def _cancel_once(probe) -> tuple[float, float, float]:
         print(f"attempt {attempt + 1}: the goal ended before its approach feedback arrived "
               f"({run.result.result.message}; phases heard {run.phases()}): starting another")
     run.wait_moving(timeout=0.0)
-    assert np.max(np.abs(probe.messages("/joint_states")[-1].velocity)) > 0.05, "the arm should be moving"
+    # the dispatcher's feedback can reach the probe before the driver's first moving state does (a stalled probe
+    # on the 2-core test machine): wait for that state, briefly, then cancel
+    wait_for(lambda: np.max(np.abs(probe.messages("/joint_states")[-1].velocity)) > 0.05, 1.0, "the arm moving")
     asked, asked_ros = time.monotonic(), probe.now_s()
     cancel = run.handle.cancel_goal_async()
     wait_for(lambda: cancel.done(), 10, "cancel response")
