@@ -198,21 +198,20 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
 def iou_by_key(keys: list[str], ious: list[float], oracle: list[float]) -> dict[str, dict]:
     """Per key (a category, or "category/part"): its maps, the AFM's mean Point IoU and the part-mask oracle's, in
     name order."""
-    out = {}
-    for c in sorted(set(keys)):
-        pick = [i for i, k in enumerate(keys) if k == c]
-        out[c] = {"maps": len(pick), "point_iou": float(np.mean([ious[i] for i in pick])),
-                  "part_mask_oracle_iou": float(np.mean([oracle[i] for i in pick]))}
-    return out
+    groups: dict[str, list[int]] = {}
+    for i, k in enumerate(keys):
+        groups.setdefault(k, []).append(i)
+    return {k: {"maps": len(pick), "point_iou": float(np.mean([ious[i] for i in pick])),
+                "part_mask_oracle_iou": float(np.mean([oracle[i] for i in pick]))} for k, pick in sorted(groups.items())}
 
 
-def category_table(result: dict, key: str = "category") -> str:
+def breakdown_table(result: dict, key: str) -> str:
     """A Markdown table of an evaluate() result's Point IoU per category ("category") or per category and part
     ("part"); "" for a result without it."""
     rows = result.get(f"point_iou_by_{key}") or {}
     if not rows:
         return ""
-    lines = [f"| {'category' if key == 'category' else 'category/part'} | maps | AFM Point IoU | part-mask oracle |",
+    lines = [f"| {'category/part' if key == 'part' else key} | maps | AFM Point IoU | part-mask oracle |",
              "|---|---|---|---|"]
     lines += [f"| {c} | {r['maps']} | {r['point_iou']:.3f} | {r['part_mask_oracle_iou']:.3f} |" for c, r in rows.items()]
     return "\n".join(lines)
@@ -228,7 +227,7 @@ def table(result: dict) -> str:
              f"{result['part_mask_oracle_iou']:.3f}); AFM noise temperature {result.get('afm_temperature', 1.0)}; "
              f"GFM noise temperatures {result.get('gfm_temperatures', 'not recorded')}; "
              f"AFM inference: {result.get('afm_inference', 'not recorded')}",
-             "", *[f"{t}\n" for t in (category_table(result), category_table(result, "part")) if t],
+             "", *[f"{t}\n" for t in (breakdown_table(result, "category"), breakdown_table(result, "part")) if t],
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
              "sim success, all six (%) | Q1 | CD to the nearest ground truth (cm) | dt (cm) | dr (deg) | dq (deg) | "
              "hand moved by optimisation (cm) |",
