@@ -224,26 +224,6 @@ def test_masked_training_items_never_name_their_category(tiny):
     assert not any(f"the {c}" in s for s in masked.sentences() for c in cats)
 
 
-def test_synonym_training_items_name_their_part_otherwise_half_the_time(tiny):
-    from afforddex_core.affordance.part_synonyms import PART_SYNONYMS
-    from afforddex_core.training.data import AffordanceItems
-
-    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
-    masked = AffordanceItems(tiny, objects, 64, masked=True)
-    synonyms = AffordanceItems(tiny, objects, 64, masked=True, synonyms=True)
-    table = set(synonyms.sentences())
-    assert set(masked.sentences()) < table  # every variant a training item can read is in the sentence table
-    swapped = 0
-    for i in range(len(synonyms)):
-        a, b = masked[i]["text"], synonyms[i]["text"]
-        assert b in table and torch.equal(masked[i]["affordance"], synonyms[i]["affordance"])
-        if a != b:
-            part = a.rsplit("the ", 1)[1]
-            assert b.rsplit("the ", 1)[1] in PART_SYNONYMS[part] and a.rsplit("the ", 1)[0] == b.rsplit("the ", 1)[0]
-            swapped += 1
-    assert 0.3 < swapped / len(synonyms) < 0.7
-
-
 def test_tune_afm_scores_settings_on_real_scenes_and_calibrate_afm_applies_the_best(tiny, tmp_path):
     from test_afm_ensemble import SMALL, _save
     from typer.testing import CliRunner

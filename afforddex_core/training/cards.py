@@ -25,8 +25,6 @@ def write_card(run: Path, command: str) -> Path:
         kind += " (the cloud's normals as point features)"
     if cfg.get("mask_category"):
         kind += " (the category named 'the object' in its sentences)"
-    if cfg.get("part_synonyms"):
-        kind += " (half its training sentences name the part by a synonym)"
     if cfg.get("penetration_loss"):
         kind += f" (trained with a penetration loss, weight {cfg['penetration_loss']:g})"
     lines = [f"# {kind}: {run.name}", "",

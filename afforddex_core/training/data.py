@@ -18,7 +18,6 @@ import torch
 from torch.utils.data import Dataset
 
 from afforddex_core.affordance.category_mask import mask_category
-from afforddex_core.affordance.part_synonyms import synonym_sentences, with_synonym
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
 
@@ -61,10 +60,9 @@ def target_map(z: dict, target: str, group: int, grasp: int | None) -> np.ndarra
 
 class _Scenes(Dataset):
     def __init__(self, root: Path, objects: set[str], points: int, seed: int = 0, fixed: bool = False,
-                 target: str = "affordance", masked: bool = False, synonyms: bool = False) -> None:
+                 target: str = "affordance", masked: bool = False) -> None:
         self.root, self.points, self.seed, self.fixed, self.target = Path(root), points, seed, fixed, target
         self.masked = masked  # the category's name masked in every sentence (category_mask)
-        self.synonyms = synonyms  # AFM: half the sentences read with a synonym of their part (part_synonyms)
         index = json.loads((self.root / "index.json").read_text())
         self.scenes = [s for s in index if s["object"] in objects]
         self.items = [item for s in self.scenes for item in self._items(s)]
@@ -89,10 +87,8 @@ class _Scenes(Dataset):
         out = []
         for s in self.scenes:
             z = self._scene(s["scene"])
-            for g, group in enumerate(z["meta"]["groups"]):
+            for g in range(len(z["meta"]["groups"])):
                 out += self.group_sentences(z, g)
-                if self.synonyms:
-                    out += [v for s in self.group_sentences(z, g) for v in synonym_sentences(s, group["part"])]
         return out
 
     def __len__(self) -> int:
@@ -112,12 +108,9 @@ class AffordanceItems(_Scenes):
         group = z["meta"]["groups"][g]
         members = np.flatnonzero(z["grasp_group"] == g)
         grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
-        text = self.group_sentences(z, g)[k]
-        if self.synonyms:
-            text = with_synonym(text, group["part"], rng)
         return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(z["normals"][pick]),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
-                "text": text, "direction": direction_one_hot(group["direction"])}
+                "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}
 
 
 class GraspItems(_Scenes):

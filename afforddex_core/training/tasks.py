@@ -161,8 +161,7 @@ class EvaluatorTask(Task):
 def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Scenes, _Scenes]:
     """(training items, validation items, fixed subsets)."""
     kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems}[cfg.model]
-    return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category,
-                 synonyms=cfg.part_synonyms),
+    return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category),
             kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True, target=cfg.target,
                  masked=cfg.mask_category))
 
