@@ -18,6 +18,7 @@ from afforddex_core.affordance.part_context import NO_CONTEXT, context_phrase, n
     ("use the object by contacting the handle", None, (), NO_CONTEXT),
     ("hold the mug from above", "mug", (), NO_CONTEXT),  # no part named
     ("hold the mug by the handlebar", "mug", (), NO_CONTEXT),  # whole words only
+    ("use the mug by its handle", "mug", ("body", "rim"), "the body and the rim"),
 ])
 def test_other_parts_and_their_phrase(sentence, category, others, phrase):
     assert other_parts(sentence, category) == others

@@ -17,9 +17,10 @@ NO_CONTEXT = ""
 
 
 def named_part(sentence: str, parts: tuple[str, ...]) -> str | None:
-    """The part of `parts` the sentence names ("... the <part>", whole words, any case); the last one named
-    when several are."""
-    found = [(m.start(), p) for p in parts for m in re.finditer(rf"\bthe {re.escape(p)}\b", sentence, re.IGNORECASE)]
+    """The part of `parts` the sentence names ("... the <part>" or "its <part>", whole words, any case); the
+    last one named when several are."""
+    found = [(m.start(), p) for p in parts
+             for m in re.finditer(rf"\b(?:the|its) {re.escape(p)}\b", sentence, re.IGNORECASE)]
     return max(found)[1] if found else None
 
 
