@@ -44,13 +44,12 @@ def test_the_planner_gives_a_normals_afm_its_normals():
 
 
 def test_the_stage_timer_gives_a_normals_afm_its_normals():
-    from afforddex_core.benchmark.timing import CATEGORY, SENTENCE, StageTimer, TimingConfig
+    from afforddex_core.benchmark.timing import SENTENCE, StageTimer, TimingConfig
     from afforddex_core.model_files import load_model, shipped_dir
     from afforddex_core.text import get_text_encoder
 
     afm, encoder = load_model(NORMALS_AFM)[0], get_text_encoder("minilm")
-    masked = afm.text_features(encoder, SENTENCE, CATEGORY)  # as the category-masked AFM reads SENTENCE
-    assert torch.equal(masked[:, :384], encoder.encode(["use the object by its handle"]))
+    masked = encoder.encode(["use the object by its handle"])  # as a category-masked AFM reads SENTENCE
     timer = StageTimer(afm, load_model(shipped_dir() / "gfm.pt")[0], None, encoder.encode([SENTENCE]), masked)
     seen = []
     predict = afm.predict

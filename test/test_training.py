@@ -194,7 +194,7 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    with pytest.raises(ValueError, match="normals, mask_category and part_context are AFM options"):
+    with pytest.raises(ValueError, match="normals and mask_category are AFM options"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
 
 
@@ -253,40 +253,3 @@ def test_tune_afm_scores_settings_on_real_scenes_and_calibrate_afm_applies_the_b
         best["temperature"], best["neighbours"], best["level"])
     bad = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--levels", "1.2"])
     assert bad.exit_code == 2 and "levels must lie in (0, 1)" in bad.output
-
-
-def test_an_afm_with_part_context_trains_on_each_items_other_parts_and_loads(tiny, tmp_path):
-    from afforddex_core.affordance.part_context import context_phrase
-    from afforddex_core.text import get_text_encoder
-    from afforddex_core.training.data import AffordanceItems
-
-    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
-    items = AffordanceItems(tiny, objects, 64, masked=True)
-    seen = {(items[i]["text"], items[i]["context"]) for i in range(len(items))}
-    assert any(c for _, c in seen)  # the tiny set has objects of several parts
-    for text, context in seen:  # the part the sentence names is never among the others
-        assert text.split()[-1] not in context.replace(",", "").split()
-    assert set(items.context_phrases()) == {c for _, c in seen} - {""}
-    cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm_ctx"), split="close_set", epochs=1,
-                      batch=8, points=256, val_items=8, normals=True, mask_category=True, part_context=True)
-    assert np.isfinite(train(cfg, log=lambda _: None)["train_loss"])
-    afm = load_model(tmp_path / "afm_ctx" / "model.pt")[0]
-    assert afm.cfg.part_context and afm.cfg.condition_dim == 2 * afm.cfg.text_dim
-    enc = get_text_encoder("minilm")
-    mug = afm.text_features(enc, "use the mug by contacting the handle", "mug")
-    assert mug.shape == (1, 768) and torch.allclose(mug[:, 384:], enc.encode(["the body and the rim"]))
-    assert context_phrase("use the object by contacting the handle", "mug") == "the body and the rim"
-    apple = afm.text_features(enc, "lift the apple by contacting the body", "apple")
-    assert torch.count_nonzero(apple[:, 384:]) == 0  # one part: no context, the learned token stands in
-    pts = torch.rand(1, 256, 3) * 0.1
-    normals = torch.nn.functional.normalize(torch.randn(1, 256, 3), dim=-1)
-    maps = [afm.sample(pts, t, torch.zeros(1, 6), 2, torch.Generator().manual_seed(0), normals=normals)
-            for t in (mug, apple)]
-    assert all(torch.isfinite(m).all() for m in maps) and not torch.equal(*maps)
-    assert "the object's other parts" in write_card_text(tmp_path / "afm_ctx")
-
-
-def write_card_text(run: Path) -> str:
-    from afforddex_core.training.cards import write_card
-
-    return write_card(run, "afforddex train afm --part-context").read_text()

@@ -2,8 +2,8 @@
 
 Scene features come from a PointNet++ (computed once per cloud). At each flow step the noisy affordance
 and xyz are concatenated with them into affordance features (the Perceiver IO input and output arrays);
-the latent array is learned latents plus a language token (sentence features), optionally a token of the
-object's other parts (part_context.py), and a direction token, all shifted by the time embedding; an MLP maps the decoder output to a per-point velocity. The flow
+the latent array is learned latents plus a language token (sentence features) and a direction token,
+all shifted by the time embedding; an MLP maps the decoder output to a per-point velocity. The flow
 runs on x = 2a - 1 (affordance a in [0, 1]); sampling integrates 10 Euler steps by default, from noise
 drawn at a temperature (its standard deviation) of 0.5: chosen on Open Set A's validation objects, where it
 gave Point IoU 0.293 against 0.222 at 1.0 and 0.280 at 0 (the flow's mean path).
@@ -18,7 +18,6 @@ from torch import nn
 
 from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
-from afforddex_core.affordance.part_context import NO_CONTEXT, context_phrase
 from afforddex_core.affordance.subsets import predict_on_subsets
 from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
@@ -45,18 +44,10 @@ class AFMConfig:
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
     normals: bool = False  # the cloud's normals as PointNet++ point features
     mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)
-    # one more latent token: the features of the phrase of the object's other parts (part_context); the text
-    # input is then the sentence's features and the phrase's (zeros: no context), side by side
-    part_context: bool = False
     # predict(): the averaged map's calibration (calibration.py), chosen by `afforddex tune-afm`; the defaults
     # leave it unchanged
     calibration_level: float = 0.5
     smoothing_neighbours: int = 0
-
-    @property
-    def condition_dim(self) -> int:
-        """Width of the text input: the sentence features, and the context phrase's with part_context."""
-        return self.text_dim * (2 if self.part_context else 1)
 
     @property
     def calibration(self) -> MapCalibration:
@@ -76,9 +67,6 @@ class AffordanceFlow(nn.Module):
         self.latents = nn.Parameter(torch.randn(cfg.latents, cfg.dim) * 0.02)
         self.text = nn.Sequential(nn.Linear(cfg.text_dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, cfg.dim))
         self.direction = DirectionEmbedding(cfg.dim)
-        if cfg.part_context:
-            self.context = nn.Sequential(nn.Linear(cfg.text_dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, cfg.dim))
-            self.no_context = nn.Parameter(torch.randn(cfg.dim) * 0.02)
         self.time = TimeEmbedding(cfg.dim)
         self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads)
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
@@ -86,26 +74,6 @@ class AffordanceFlow(nn.Module):
     def sentence_for(self, sentence: str, category: str | None) -> str:
         """The sentence as this AFM was trained to read it: with the category masked for a masked AFM."""
         return mask_category(sentence, category) if self.cfg.mask_category else sentence
-
-    def text_features(self, encoder, sentence: str, category: str | None) -> torch.Tensor:
-        """(1, condition_dim) text input for a sentence about an object of `category`: the features of the
-        sentence as this AFM reads it, then (part_context) those of its other parts' phrase, or zeros."""
-        sentence = self.sentence_for(sentence, category)
-        features = encoder.encode([sentence])
-        if not self.cfg.part_context:
-            return features
-        phrase = context_phrase(sentence, category)
-        context = encoder.encode([phrase]) if phrase != NO_CONTEXT else torch.zeros_like(features)
-        return torch.cat([features, context], dim=-1)
-
-    def _condition_tokens(self, text: torch.Tensor) -> list[torch.Tensor]:
-        """The latent tokens of the text input (B, condition_dim): the sentence's, and the context's."""
-        if not self.cfg.part_context:
-            return [self.text(text)[:, None]]
-        sentence, context = text.split(self.cfg.text_dim, dim=-1)
-        given = context.abs().sum(-1, keepdim=True) > 0
-        token = torch.where(given, self.context(context), self.no_context.expand(text.shape[0], -1))
-        return [self.text(sentence)[:, None], token[:, None]]
 
     def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
         """What `predict` wants as `normals` for clouds (B, N, 3): None for an AFM without them, else each cloud's
@@ -129,7 +97,7 @@ class AffordanceFlow(nn.Module):
         time = self.time(t)[:, None]
         features = self.affordance_in(torch.cat([scene, x_t[..., None], local], dim=-1)) + time
         b = x_t.shape[0]
-        latents = torch.cat([self.latents.expand(b, -1, -1), *self._condition_tokens(text),
+        latents = torch.cat([self.latents.expand(b, -1, -1), self.text(text)[:, None],
                              self.direction(direction)[:, None]], dim=1) + time
         return self.head(self.perceiver(latents, features, features)).squeeze(-1)
 
@@ -147,7 +115,7 @@ class AffordanceFlow(nn.Module):
     def sample(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,
                generator: torch.Generator | None = None, temperature: float | None = None,
                normals: torch.Tensor | None = None) -> torch.Tensor:
-        """(B, N) affordance in [0, 1] for clouds (B, N, 3), text input (B, condition_dim), one-hots (B, 6);
+        """(B, N) affordance in [0, 1] for clouds (B, N, 3), sentence features (B, text_dim), one-hots (B, 6);
         `temperature` scales the starting noise (default: the config's; 1 = the training prior)."""
         scale = self.cfg.temperature if temperature is None else temperature
         if not scale >= 0.0:

@@ -18,7 +18,6 @@ import torch
 from torch.utils.data import Dataset
 
 from afforddex_core.affordance.category_mask import mask_category
-from afforddex_core.affordance.part_context import NO_CONTEXT, context_phrase
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
 
@@ -92,16 +91,6 @@ class _Scenes(Dataset):
                 out += self.group_sentences(z, g)
         return out
 
-    def context_phrases(self) -> list[str]:
-        """Every non-empty phrase of other parts (part_context) of the items' sentences."""
-        category = {s["scene"]: s["category"] for s in self.scenes}
-        phrases = set()
-        for s in self.scenes:
-            z = self._scene(s["scene"])
-            for g in range(len(z["meta"]["groups"])):
-                phrases |= {context_phrase(t, category[s["scene"]]) for t in self.group_sentences(z, g)}
-        return sorted(phrases - {NO_CONTEXT})
-
     def __len__(self) -> int:
         return len(self.items)
 
@@ -119,11 +108,9 @@ class AffordanceItems(_Scenes):
         group = z["meta"]["groups"][g]
         members = np.flatnonzero(z["grasp_group"] == g)
         grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
-        text = self.group_sentences(z, g)[k]
         return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(z["normals"][pick]),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
-                "text": text, "context": context_phrase(text, z["meta"]["category"]),
-                "direction": direction_one_hot(group["direction"])}
+                "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}
 
 
 class GraspItems(_Scenes):

@@ -65,8 +65,7 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
     torch.manual_seed(cfg.seed)
     train_set, val_set = make_datasets(cfg, train_objs, val_objs)
     dhash = data_hash(Path(cfg.data))
-    phrases = train_set.context_phrases() + val_set.context_phrases() if cfg.part_context else []
-    sentences = SentenceTable(train_set.sentences() + val_set.sentences() + phrases, cache=out if rank == 0 else None)
+    sentences = SentenceTable(train_set.sentences() + val_set.sentences(), cache=out if rank == 0 else None)
     task = make_task(cfg, sentences)
     task.model.to(device)
     if hasattr(task, "to"):

@@ -11,7 +11,6 @@ from torch import nn
 
 from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
 from afforddex_core.affordance.metrics import point_iou
-from afforddex_core.affordance.part_context import NO_CONTEXT
 from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator, hand_object_cloud
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
@@ -62,20 +61,7 @@ class AFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
         self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals,
-                                              mask_category=cfg.mask_category, part_context=cfg.part_context))
-
-    def _text(self, batch: dict, device: torch.device) -> torch.Tensor:
-        """The sentences' features, then (part_context) their context phrases' (zeros for no context)."""
-        text = super()._text(batch, device)
-        if not self.cfg.part_context:
-            return text
-        phrases = batch["context"]
-        given = [p for p in phrases if p != NO_CONTEXT]
-        context = torch.zeros_like(text)
-        if given:
-            rows = [i for i, p in enumerate(phrases) if p != NO_CONTEXT]
-            context[rows] = self.sentences(given).to(device)
-        return torch.cat([text, context], dim=-1)
+                                                    mask_category=cfg.mask_category))
 
     def loss(self, batch, model, generator):
         dev = next(model.parameters()).device
