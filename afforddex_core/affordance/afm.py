@@ -13,14 +13,12 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
 
-import numpy as np
 import torch
 from torch import nn
 
 from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.affordance.subsets import predict_on_subsets
-from afforddex_core.geometry.local_shape import SHAPE_FEATURES, local_shape
 from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
@@ -45,17 +43,11 @@ class AFMConfig:
     subsets: int = 4
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
     normals: bool = False  # the cloud's normals as PointNet++ point features
-    shape_features: bool = False  # with normals: the cloud's local shape too (geometry/local_shape.py)
     mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)
     # predict(): the averaged map's calibration (calibration.py), chosen by `afforddex tune-afm`; the defaults
     # leave it unchanged
     calibration_level: float = 0.5
     smoothing_neighbours: int = 0
-
-    @property
-    def point_features(self) -> int:
-        """Per-point features beyond xyz: the normal, then the local shape."""
-        return (3 if self.normals else 0) + (SHAPE_FEATURES if self.shape_features else 0)
 
     @property
     def calibration(self) -> MapCalibration:
@@ -69,10 +61,7 @@ class AffordanceFlow(nn.Module):
     def __init__(self, cfg: AFMConfig = AFMConfig()) -> None:
         super().__init__()
         self.cfg = cfg
-        if cfg.shape_features and not cfg.normals:
-            raise ValueError("shape_features go with normals")
-        self.scene = PointNet2Segmenter(replace(cfg.pointnet, in_features=cfg.point_features) if cfg.normals
-                                        else cfg.pointnet)
+        self.scene = PointNet2Segmenter(replace(cfg.pointnet, in_features=3) if cfg.normals else cfg.pointnet)
         c = self.scene.out_features
         self.affordance_in = mlp([c + 1 + 3, cfg.dim, cfg.dim])
         self.latents = nn.Parameter(torch.randn(cfg.latents, cfg.dim) * 0.02)
@@ -91,19 +80,15 @@ class AffordanceFlow(nn.Module):
         outward normals estimated from its points (the dataset's mesh normals in training)."""
         if not self.cfg.normals:
             return None
-        clouds = [p.cpu().numpy() for p in points]
-        feats = [np.concatenate([outward_normals(c), local_shape(c)], axis=1) if self.cfg.shape_features
-                 else outward_normals(c) for c in clouds]
-        return torch.from_numpy(np.stack(feats)).to(points.device)
+        return torch.stack([torch.from_numpy(outward_normals(p.cpu().numpy())) for p in points]).to(points.device)
 
     def encode_scene(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(local points, scene features) of clouds (B, N, 3) in the world frame."""
         local = points - cloud_origin(points)[:, None]
         if not self.cfg.normals:
             return local, self.scene(local)
-        if normals is None or normals.shape != (*points.shape[:2], self.cfg.point_features):
-            raise ValueError("this AFM was trained with normals (--normals): give one unit normal per point"
-                             + (" and its local shape (cloud_normals)" if self.cfg.shape_features else ""))
+        if normals is None or normals.shape != points.shape:
+            raise ValueError("this AFM was trained with normals (--normals): give one unit normal per point")
         return local, self.scene(local, normals)
 
     def velocity(self, local: torch.Tensor, scene: torch.Tensor, x_t: torch.Tensor, t: torch.Tensor,

@@ -23,8 +23,6 @@ def write_card(run: Path, command: str) -> Path:
         kind += f" ({cfg['objective'].upper()} instead of flow matching)"
     if cfg.get("normals") or ck.get("model_config", {}).get("normals"):
         kind += " (the cloud's normals as point features)"
-    if cfg.get("shape_features"):
-        kind += " (and its local shape)"
     if cfg.get("mask_category"):
         kind += " (the category named 'the object' in its sentences)"
     if cfg.get("penetration_loss"):

@@ -20,7 +20,6 @@ from torch.utils.data import Dataset
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
-from afforddex_core.geometry.local_shape import local_shape
 
 
 def dataset_split(root: Path, split: str) -> tuple[Split, list[dict]]:
@@ -61,11 +60,9 @@ def target_map(z: dict, target: str, group: int, grasp: int | None) -> np.ndarra
 
 class _Scenes(Dataset):
     def __init__(self, root: Path, objects: set[str], points: int, seed: int = 0, fixed: bool = False,
-                 target: str = "affordance", masked: bool = False, shape: bool = False) -> None:
+                 target: str = "affordance", masked: bool = False) -> None:
         self.root, self.points, self.seed, self.fixed, self.target = Path(root), points, seed, fixed, target
         self.masked = masked  # the category's name masked in every sentence (category_mask)
-        self.shape = shape  # AFM items: each point's local shape after its normal (geometry/local_shape.py)
-        self._shapes: dict[str, np.ndarray] = {}  # per scene, from its whole cloud
         index = json.loads((self.root / "index.json").read_text())
         self.scenes = [s for s in index if s["object"] in objects]
         self.items = [item for s in self.scenes for item in self._items(s)]
@@ -99,15 +96,6 @@ class _Scenes(Dataset):
 
 
 class AffordanceItems(_Scenes):
-    def _point_features(self, name: str, z: dict) -> np.ndarray:
-        """(N, 3 [+ SHAPE_FEATURES]) the scene's normals and, for a shape AFM, the local shape of its whole cloud
-        (as the planner computes it before taking subsets)."""
-        if not self.shape:
-            return z["normals"]
-        if name not in self._shapes:
-            self._shapes[name] = local_shape(z["points"])
-        return np.concatenate([z["normals"], self._shapes[name]], axis=1)
-
     def _items(self, scene: dict) -> list[tuple]:
         return [(scene["scene"], g, k) for g, n in enumerate(scene["sentences"]) for k in range(n)]
 
@@ -120,7 +108,7 @@ class AffordanceItems(_Scenes):
         group = z["meta"]["groups"][g]
         members = np.flatnonzero(z["grasp_group"] == g)
         grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
-        return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(self._point_features(name, z)[pick]),
+        return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(z["normals"][pick]),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
                 "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}
 

@@ -61,7 +61,7 @@ class AFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
         self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals,
-                                              shape_features=cfg.shape_features, mask_category=cfg.mask_category))
+                                                    mask_category=cfg.mask_category))
 
     def loss(self, batch, model, generator):
         dev = next(model.parameters()).device
@@ -161,10 +161,9 @@ class EvaluatorTask(Task):
 def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Scenes, _Scenes]:
     """(training items, validation items, fixed subsets)."""
     kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems}[cfg.model]
-    return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category,
-                 shape=cfg.shape_features),
+    return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category),
             kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True, target=cfg.target,
-                 masked=cfg.mask_category, shape=cfg.shape_features))
+                 masked=cfg.mask_category))
 
 
 def make_task(cfg: TrainConfig, sentences: SentenceTable) -> Task:
