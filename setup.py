@@ -51,6 +51,7 @@ setup(
         "test": [
             "pytest==9.2.0",
             "pytest-timeout==2.4.0",
+            "pytest-xdist==3.8.0",
             "colcon-common-extensions==0.3.0",
             "ros-jazzy-domain-coordinator==0.12.0",
             "ruff==0.14.0",
