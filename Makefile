@@ -11,7 +11,7 @@ STAMPS := .stamps
 SYSTEM_PACKAGES := cmake g++ make libusb-1.0-0
 TEST_SYSTEM_PACKAGES := chromium  # the web viewer's browser test (headless)
 PYTEST_ARGS ?=
-# two pytest-xdist workers, each test file whole on one: half the suite's time is spent waiting on ROS node
+# two pytest-xdist workers, each test file whole on one: much of the suite's time is spent waiting on ROS node
 # processes, so on two cores the suite takes about 16 min against 25 in one process (PYTEST_WORKERS= for one)
 PYTEST_WORKERS ?= -n 2 --dist loadfile
 
