@@ -190,15 +190,14 @@ class GraspPlanner:
                 instruction.category, instruction.intention, instruction.part, instruction.direction))
         return instruction
 
-    def _condition(self, instruction: Instruction, count: int, sentence: str | None = None
-                   ) -> tuple[torch.Tensor, torch.Tensor]:
-        text = self.text.encode([sentence or instruction.sentence]).to(self.device).expand(count, -1)
+    def _condition(self, instruction: Instruction, count: int) -> tuple[torch.Tensor, torch.Tensor]:
+        text = self.text.encode([instruction.sentence]).to(self.device).expand(count, -1)
         direction = torch.from_numpy(instruction.direction_one_hot).to(self.device)[None].expand(count, -1)
         return text, direction
 
     def affordance(self, points: np.ndarray, instruction: Instruction) -> np.ndarray:
-        text, direction = self._condition(instruction, 1, self.afm.sentence_for(instruction.sentence,
-                                                                                instruction.category))
+        text = self.afm.sentence_features(self.text, instruction.sentence, instruction.category).to(self.device)
+        direction = torch.from_numpy(instruction.direction_one_hot).to(self.device)[None]
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed)
         pts = torch.from_numpy(points).to(self.device)[None]
         return self.afm.predict(pts, text, direction, self.config.afm_steps, gen,

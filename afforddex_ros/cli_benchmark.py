@@ -113,7 +113,7 @@ def bench_stages(
     ddpm = ddpm or model_path("gfm_ddpm", "open_set_a")
     afm, encoder = load_model(model_path("afm", "open_set_a"))[0], get_text_encoder("minilm")
     timer = StageTimer(afm, load_model(model_path("gfm", "open_set_a"))[0], load_model(ddpm)[0] if ddpm else None,
-                       encoder.encode([SENTENCE]), encoder.encode([afm.sentence_for(SENTENCE, CATEGORY)]))
+                       encoder.encode([SENTENCE]), afm.sentence_features(encoder, SENTENCE, CATEGORY))
     out.mkdir(parents=True, exist_ok=True)
     lines, files = write_timing(timer, TimingConfig(repeats=repeats), sizes, counts, out)
     typer.echo("\n".join(lines))

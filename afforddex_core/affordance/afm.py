@@ -75,6 +75,11 @@ class AffordanceFlow(nn.Module):
         """The sentence as this AFM was trained to read it: with the category masked for a masked AFM."""
         return mask_category(sentence, category) if self.cfg.mask_category else sentence
 
+    def sentence_features(self, encoder, sentence: str, category: str | None) -> torch.Tensor:
+        """(1, text_dim) features of the sentence as this AFM reads it (sentence_for), from the text encoder
+        (which caches them per string)."""
+        return encoder.encode([self.sentence_for(sentence, category)])
+
     def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
         """What `predict` wants as `normals` for clouds (B, N, 3): None for an AFM without them, else each cloud's
         outward normals estimated from its points (the dataset's mesh normals in training)."""

@@ -34,6 +34,9 @@ class AFMEnsemble(nn.Module):
     def sentence_for(self, sentence: str, category: str | None) -> str:
         return self.members[0].sentence_for(sentence, category)
 
+    def sentence_features(self, encoder, sentence: str, category: str | None) -> torch.Tensor:
+        return self.members[0].sentence_features(encoder, sentence, category)
+
     def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
         return self.members[0].cloud_normals(points)
 

@@ -147,7 +147,7 @@ class Benchmark:
         if source == GROUND_TRUTH:
             return torch.from_numpy(case.target("affordance")[0])
         afm = self.models[source]
-        text = self.text.encode([afm.sentence_for(case.sentence, case.category)])  # cached per string
+        text = afm.sentence_features(self.text, case.sentence, case.category)
         pred = afm.predict(case.points, text, case.direction, self.cfg.afm_steps,
                            _generator(self.cfg.seed, index, source), normals=afm.cloud_normals(case.points))[0]
         iou = self.ious.setdefault(source, {"affordance": [], "own": []})

@@ -78,7 +78,7 @@ def scene_inputs(afm: torch.nn.Module, data: Path, scenes: Sequence[dict]) -> li
         groups = meta["groups"]
         out.append(SceneInputs(
             pts, afm.cloud_normals(pts),
-            [text.encode([afm.sentence_for(g["sentences"][0], meta["category"])]) for g in groups],
+            [afm.sentence_features(text, g["sentences"][0], meta["category"]) for g in groups],
             [direction_one_hot(g["direction"])[None] for g in groups],
             torch.from_numpy(z["affordance"].astype(np.float32))))
     return out

@@ -145,7 +145,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
         normals = afm.cloud_normals(pts)  # as the planner makes them
         # affordance IoU: one sentence per group
         for g, group in enumerate(meta["groups"]):
-            feats = text.encode([afm.sentence_for(group["sentences"][0], meta["category"])])
+            feats = afm.sentence_features(text, group["sentences"][0], meta["category"])
             pred = afm.predict(pts, feats, direction_one_hot(group["direction"])[None], cfg.afm_steps, gen,
                                cfg.afm_temperature, normals)[0]
             gt = torch.from_numpy(z["affordance"][g].astype(np.float32))[None]
@@ -162,7 +162,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                        for h in meta["groups"]]
             features.add(GROUND_TRUTH, entries[g], *case.gt_grasps(cfg.grasps), pts[0])
         feats, onehot = text.encode([group["sentences"][0]]), case.direction
-        afm_feats = text.encode([afm.sentence_for(group["sentences"][0], meta["category"])])  # cached per string
+        afm_feats = afm.sentence_features(text, group["sentences"][0], meta["category"])
         affordance = afm.predict(pts, afm_feats, onehot, cfg.afm_steps, gen, cfg.afm_temperature, normals)[0]
         idx = np.round(np.linspace(0, pts.shape[1] - 1, 512)).astype(int)
         for name, net in nets.items():
