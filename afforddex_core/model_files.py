@@ -38,8 +38,6 @@ def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[to
     ck = checkpoint.load(Path(path))
     cfg = dict(ck["model_config"])
     cfg["pointnet"] = _pointnet(cfg["pointnet"])
-    if "known_parts" in cfg:
-        cfg["known_parts"] = tuple(cfg["known_parts"])
     if ck["kind"] == "afm" and "members" in ck:  # an ensemble (ensemble_file.py): one config, n weight sets
         model: torch.nn.Module = AFMEnsemble([AffordanceFlow(AFMConfig(**cfg)) for _ in ck["members"]])
     elif ck["kind"] == "afm":

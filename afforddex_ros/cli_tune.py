@@ -62,17 +62,12 @@ def calibrate_afm(
     temperature: float = typer.Option(None, min=0.0, help="starting-noise temperature (overrides the tuning's)"),
     level: float = typer.Option(None, help="raw map level that becomes 0.5, in (0, 1)"),
     neighbours: int = typer.Option(None, min=0, help="smoothing over this many nearest points (0: none)"),
-    known_parts: bool = typer.Option(None, "--known-parts/--no-known-parts",
-                                     help="record the part names of the AFM's training sentences (read from --data): "
-                                          "a part they never name then reaches it as the nearest of them"),
-    data: Path = typer.Option(None, help="the dataset the AFM trained on (default: its train config's)"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
     from afforddex_core.training.calibrated_file import InferenceSettings, write_calibrated
     from afforddex_core.training.cards import write_calibrated_card
 
     try:
-        parts = None if known_parts is None else (_training_parts(afm, data) if known_parts else ())
         chosen_on, best = "", {}
         if from_tuning is not None:
             tuning = json.loads(from_tuning.read_text())
@@ -81,8 +76,7 @@ def calibrate_afm(
                          f"{tuning['objects']} objects ({tuning['maps']} maps) with `{tuning['afm']}`")
         settings = InferenceSettings(temperature if temperature is not None else best.get("temperature"),
                                      level if level is not None else best.get("level"),
-                                     neighbours if neighbours is not None else best.get("neighbours"), chosen_on,
-                                     parts)
+                                     neighbours if neighbours is not None else best.get("neighbours"), chosen_on)
         state = write_calibrated(afm, settings, out)
     except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
         typer.echo(f"error: {e}", err=True)
@@ -90,20 +84,7 @@ def calibrate_afm(
     card = write_calibrated_card(out, state, " ".join(["afforddex", *sys.argv[1:]]))
     c = state["calibration"]
     typer.echo(f"wrote {out} (temperature {c['temperature']:g}, {c['neighbours']} neighbours, level "
-               f"{c['level']:g}{'; known parts: ' + ', '.join(c['known_parts']) if c['known_parts'] else ''}) and {card}")
-
-
-def _training_parts(afm: Path, data: Path | None) -> tuple[str, ...]:
-    """The part names of the training sentences of the AFM at `afm` (its train config's split, on `data` or
-    the train config's dataset)."""
-    from afforddex_core.training import checkpoint
-    from afforddex_core.training.data import training_part_names
-
-    train = checkpoint.load(afm)["train_config"]
-    root = Path(data or train["data"])
-    if not (root / "index.json").is_file():
-        raise FileNotFoundError(f"no dataset at {root} (give the one the AFM trained on with --data)")
-    return training_part_names(root, train["split"])
+               f"{c['level']:g}) and {card}")
 
 
 def calibrate_gfm(

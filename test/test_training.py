@@ -253,29 +253,3 @@ def test_tune_afm_scores_settings_on_real_scenes_and_calibrate_afm_applies_the_b
         best["temperature"], best["neighbours"], best["level"])
     bad = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--levels", "1.2"])
     assert bad.exit_code == 2 and "levels must lie in (0, 1)" in bad.output
-
-
-def test_calibrate_afm_records_the_part_names_of_the_training_sentences(tiny, tmp_path):
-    from test_afm_ensemble import SMALL, _save
-    from typer.testing import CliRunner
-
-    from afforddex_core.affordance.afm import AffordanceFlow
-    from afforddex_core.training.data import AffordanceItems, split_objects, training_part_names
-    from afforddex_ros.cli import app
-
-    src = _save(AffordanceFlow(SMALL), tmp_path / "afm.pt", 0)  # its train config: split open_set_a, data "scenes"
-    train, _, _ = split_objects(tiny, "open_set_a")
-    parts = training_part_names(tiny, "open_set_a")
-    every = {g["part"] for s in AffordanceItems(tiny, train, 1).scenes
-             for g in load_scene(str(tiny / "scenes" / f"{s['scene']}.npz"))["meta"]["groups"]}
-    assert parts and parts == tuple(sorted(every))
-    missing = CliRunner().invoke(app, ["calibrate-afm", str(src), "--known-parts", "--out", str(tmp_path / "x.pt")])
-    assert missing.exit_code == 2 and "--data" in missing.output and not (tmp_path / "x.pt").exists()
-    run = CliRunner().invoke(app, ["calibrate-afm", str(src), "--known-parts", "--data", str(tiny),
-                                   "--out", str(tmp_path / "k.pt")])
-    assert run.exit_code == 0, run.output
-    assert load_model(tmp_path / "k.pt")[0].cfg.known_parts == parts
-    assert ", ".join(parts) in (tmp_path / "k.md").read_text()
-    run = CliRunner().invoke(app, ["calibrate-afm", str(tmp_path / "k.pt"), "--no-known-parts", "--out",
-                                   str(tmp_path / "n.pt")])
-    assert run.exit_code == 0 and load_model(tmp_path / "n.pt")[0].cfg.known_parts == ()

@@ -18,7 +18,6 @@ from torch import nn
 
 from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
-from afforddex_core.affordance.part_vocabulary import rename_unknown_part
 from afforddex_core.affordance.subsets import predict_on_subsets
 from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
@@ -45,9 +44,6 @@ class AFMConfig:
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
     normals: bool = False  # the cloud's normals as PointNet++ point features
     mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)
-    # the part names of its training sentences, when given: a sentence naming another part reaches the AFM
-    # naming the nearest of them (part_vocabulary; `afforddex calibrate-afm --known-parts`)
-    known_parts: tuple[str, ...] = ()
     # predict(): the averaged map's calibration (calibration.py), chosen by `afforddex tune-afm`; the defaults
     # leave it unchanged
     calibration_level: float = 0.5
@@ -80,13 +76,9 @@ class AffordanceFlow(nn.Module):
         return mask_category(sentence, category) if self.cfg.mask_category else sentence
 
     def sentence_features(self, encoder, sentence: str, category: str | None) -> torch.Tensor:
-        """(1, text_dim) features of the sentence as this AFM reads it (sentence_for; a part it never read
-        named by the nearest it did, for an AFM with known_parts), from the text encoder (which caches them per
-        string)."""
-        sentence = self.sentence_for(sentence, category)
-        if self.cfg.known_parts:
-            sentence = rename_unknown_part(sentence, self.cfg.known_parts, encoder)
-        return encoder.encode([sentence])
+        """(1, text_dim) features of the sentence as this AFM reads it (sentence_for), from the text encoder
+        (which caches them per string)."""
+        return encoder.encode([self.sentence_for(sentence, category)])
 
     def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
         """What `predict` wants as `normals` for clouds (B, N, 3): None for an AFM without them, else each cloud's

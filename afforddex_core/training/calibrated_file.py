@@ -1,6 +1,5 @@
 """Write an AFM checkpoint with other inference settings (`afforddex calibrate-afm`): the starting-noise
-temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`, and the part
-names it trained on (affordance/part_vocabulary.py: an unread part named by the nearest read one); and a GFM
+temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`; and a GFM
 checkpoint with another starting-noise temperature (`afforddex calibrate-gfm`).
 
 The weights, train config and data hash are the source's (model.pt, last.pt or an epoch checkpoint, kept in
@@ -23,7 +22,6 @@ class InferenceSettings:
     level: float | None = None
     neighbours: int | None = None
     chosen_on: str = ""  # what the settings were chosen on (a tuning JSON, a split), for the card
-    known_parts: tuple[str, ...] | None = None  # None: keep the source's; () turns the renaming off
 
 
 def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
@@ -49,14 +47,11 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
         cfg["calibration_level"] = float(settings.level)
     if settings.neighbours is not None:
         cfg["smoothing_neighbours"] = int(settings.neighbours)
-    if settings.known_parts is not None:
-        cfg["known_parts"] = tuple(settings.known_parts)
     MapCalibration(cfg.get("calibration_level", 0.5), cfg.get("smoothing_neighbours", 0))  # refuses bad values
     state["model_config"] = cfg
     state["calibration"] = {"source": source_path, "chosen_on": settings.chosen_on,
                             "temperature": cfg.get("temperature"), "level": cfg.get("calibration_level", 0.5),
-                            "neighbours": cfg.get("smoothing_neighbours", 0),
-                            "known_parts": list(cfg.get("known_parts", ()))}
+                            "neighbours": cfg.get("smoothing_neighbours", 0)}
     return state
 
 

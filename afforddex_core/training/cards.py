@@ -75,8 +75,6 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
              f"- starting-noise temperature {cal['temperature']:g}; map calibration: smoothing over "
              f"{cal['neighbours']} nearest points, raw level {cal['level']:g} -> 0.5 (affordance/calibration.py)",
              f"- settings chosen on: {cal['chosen_on'] or 'given by hand'}",
-             *([f"- a part its training sentences never named reaches it as the nearest of: "
-                f"{', '.join(cal['known_parts'])} (affordance/part_vocabulary.py)"] if cal.get("known_parts") else []),
              f"- command: `{command}`",
              f"- training time of the weights: {float(state.get('seconds', 0.0)) / 60:.1f} min",
              "", "Training's own metrics at that epoch: " + ", ".join(f"{k} {_fmt(v)}" for k, v in metrics.items()), ""]

@@ -47,12 +47,6 @@ def split_objects(root: Path, split: str) -> tuple[set[str], set[str], set[str]]
     return set(sp.train), val, {o for o in sp.test if categories.get(o) in unseen}
 
 
-def training_part_names(root: Path, split: str) -> tuple[str, ...]:
-    """The part names that a split's training sentences name, sorted."""
-    train, _, _ = split_objects(root, split)
-    return AffordanceItems(root, train, points=1).part_names()
-
-
 def target_map(z: dict, target: str, group: int, grasp: int | None) -> np.ndarray:
     """(N,) float32 map of a scene: the group's affordance, grasp `grasp`'s contact map, or the part mask."""
     if target == "affordance" or (target == "contact" and grasp is None):
@@ -96,10 +90,6 @@ class _Scenes(Dataset):
             for g in range(len(z["meta"]["groups"])):
                 out += self.group_sentences(z, g)
         return out
-
-    def part_names(self) -> tuple[str, ...]:
-        """The part names of these scenes' groups, sorted (what their sentences name)."""
-        return tuple(sorted({g["part"] for s in self.scenes for g in self._scene(s["scene"])["meta"]["groups"]}))
 
     def __len__(self) -> int:
         return len(self.items)
