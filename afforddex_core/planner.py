@@ -190,14 +190,17 @@ class GraspPlanner:
                 instruction.category, instruction.intention, instruction.part, instruction.direction))
         return instruction
 
-    def _condition(self, instruction: Instruction, count: int) -> tuple[torch.Tensor, torch.Tensor]:
-        text = self.text.encode([instruction.sentence]).to(self.device).expand(count, -1)
-        direction = torch.from_numpy(instruction.direction_one_hot).to(self.device)[None].expand(count, -1)
-        return text, direction
+    def _direction(self, instruction: Instruction) -> torch.Tensor:
+        """(1, 6) direction one-hot of the instruction, on the planner's device."""
+        return torch.from_numpy(instruction.direction_one_hot).to(self.device)[None]
+
+    def _gfm_condition(self, instruction: Instruction) -> tuple[torch.Tensor, torch.Tensor]:
+        """(1, D) features of the full sentence (the GFM's) and the (1, 6) direction."""
+        return self.text.encode([instruction.sentence]).to(self.device), self._direction(instruction)
 
     def affordance(self, points: np.ndarray, instruction: Instruction) -> np.ndarray:
         text = self.afm.sentence_features(self.text, instruction.sentence, instruction.category).to(self.device)
-        direction = torch.from_numpy(instruction.direction_one_hot).to(self.device)[None]
+        direction = self._direction(instruction)
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed)
         pts = torch.from_numpy(points).to(self.device)[None]
         return self.afm.predict(pts, text, direction, self.config.afm_steps, gen,
@@ -280,7 +283,7 @@ class GraspPlanner:
         idx = fpsample.bucket_fps_kdline_sampling(points, min(self.config.gfm_points, len(points)), h=5, start_idx=0)
         pts = torch.from_numpy(points[idx]).to(self.device)[None]
         aff = torch.from_numpy(affordance[idx]).to(self.device)[None]
-        text, direction = self._condition(instruction, 1)
+        text, direction = self._gfm_condition(instruction)
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed + 1)
         encoded = self.gfm.context(pts, aff, text, direction)  # once for every batch
         out = []
