@@ -13,7 +13,7 @@ from afforddex_ros.cli_data import data_app
 from afforddex_ros.cli_eval import eval_app
 from afforddex_ros.cli_plan import bench_app, plan
 from afforddex_ros.cli_train import ensemble_afm, train
-from afforddex_ros.cli_tune import calibrate_afm, calibrate_gfm, tune_afm
+from afforddex_ros.cli_tune import calibrate_afm, calibrate_gfm, combine_tunings, tune_afm
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="AffordDex: language-guided dexterous grasping.")
 app.add_typer(eval_app, name="eval")
@@ -21,6 +21,7 @@ app.add_typer(data_app, name="data")
 app.command("train")(train)
 app.command("ensemble-afm")(ensemble_afm)
 app.command("tune-afm")(tune_afm)
+app.command("combine-tunings")(combine_tunings)
 app.command("calibrate-afm")(calibrate_afm)
 app.command("calibrate-gfm")(calibrate_gfm)
 app.add_typer(bench_app, name="bench")

@@ -100,7 +100,7 @@ def _print(lines: list[str], report, errors: bool) -> None:
 def eval_models(
     data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory"),
     release: Path = typer.Option(Path("dataset/release"), help="the release the scenes came from (object records)"),
-    split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | open_set_a_dev (choose models on its unseen)"),
+    split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | open_set_a_dev[2|3] (choose models on their unseen)"),
     afm: Path = typer.Option(None, help="AFM checkpoint (default: the shipped one)"),
     gfm: Path = typer.Option(None, help="GFM checkpoint (default: the shipped one)"),
     language_only: Path = typer.Option(None, help="language-only GFM (default: the shipped one)"),

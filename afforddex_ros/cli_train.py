@@ -71,7 +71,8 @@ def train(
     data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory (`afforddex data rebuild`)"),
     out: Path = typer.Option(None, help="run directory: checkpoints, metrics.csv, card.md (default runs/MODEL)"),
     split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | close_set | one_shot_a | one_shot_b | "
-                              "open_set_a_dev (A without its unseen categories, five others held out)"),
+                              "open_set_a_dev | open_set_a_dev2 | open_set_a_dev3 (A without its unseen categories, "
+                              "five others held out; three folds)"),
     epochs: int = typer.Option(0, help="epochs (0: the shipped models' CPU-sized schedules, 10 AFM / 8 GFM / 10 evaluator; the paper: 50 / 200)"),
     batch: int = typer.Option(0, help="batch size (0: the paper's, 16 AFM / 64 GFM and evaluator)"),
     points: int = typer.Option(0, help="cloud points per sample (0: 1024 AFM / 512 GFM)"),

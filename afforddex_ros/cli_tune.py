@@ -1,5 +1,5 @@
-"""`afforddex tune-afm` and `afforddex calibrate-afm`: choose an AFM's inference settings on held-out
-categories, and write an AFM checkpoint that uses them; `afforddex calibrate-gfm`: a GFM checkpoint that samples
+"""`afforddex tune-afm`, `afforddex combine-tunings` and `afforddex calibrate-afm`: choose an AFM's inference
+settings on held-out categories (one fold or several), and write an AFM checkpoint that uses them; `afforddex calibrate-gfm`: a GFM checkpoint that samples
 at another temperature."""
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ def _floats(text: str, name: str) -> tuple[float, ...]:
 def tune_afm(
     afm: Path = typer.Argument(..., help="AFM checkpoint (model.pt, last.pt or epoch_N.pt)"),
     data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory"),
-    split: str = typer.Option("open_set_a_dev", help="split whose unseen categories the AFM never trained on"),
+    split: str = typer.Option("open_set_a_dev", help="split whose unseen categories the AFM never trained on "
+                              "(open_set_a_dev, open_set_a_dev2 or open_set_a_dev3 for Open Set A)"),
     objects: str = typer.Option("unseen", help="unseen | val (the split's seen-category test objects) | all (every "
                                 "object of --data, e.g. scenes of your own held-out objects)"),
     stride: int = typer.Option(1, min=1, help="every n-th object"),
@@ -50,6 +51,27 @@ def tune_afm(
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
     typer.echo(tuning_table(result))
+    if out is not None:
+        out.write_text(json.dumps(result, indent=1))
+        typer.echo(f"wrote {out}")
+
+
+def combine_tunings(
+    tunings: list[Path] = typer.Argument(..., help="`tune-afm --out` JSONs: AFMs of one schedule on several "
+                                         "development folds (open_set_a_dev, open_set_a_dev2, ...), seeds alike"),
+    out: Path = typer.Option(None, help="write the combined tuning here (`calibrate-afm --from-tuning` takes it)"),
+) -> None:
+    """Average tunings over each split's AFMs, then over the splits, so that settings are chosen on several folds
+    of held-out categories rather than fitted to one."""
+    from afforddex_core.eval.tuning_folds import combine_tunings as combine
+    from afforddex_core.eval.tuning_folds import folds_table
+
+    try:
+        result = combine([json.loads(t.read_text()) for t in tunings])
+    except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
+    typer.echo(folds_table(result))
     if out is not None:
         out.write_text(json.dumps(result, indent=1))
         typer.echo(f"wrote {out}")

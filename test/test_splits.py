@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from afforddex_core.data.objects import category_names
-from afforddex_core.data.splits import SPLITS, make_split, unseen_categories
+from afforddex_core.data.splits import DEV_FOLDS, SPLITS, make_split, unseen_categories
 
 OBJECTS = [(c, i) for c in category_names() for i in range(20)]
 
@@ -46,8 +46,9 @@ def test_close_set_has_no_unseen_and_unknown_split_is_named():
         make_split("open_set_c", OBJECTS)
 
 
-def test_the_development_split_never_touches_open_set_a_test_categories():
-    a, dev = make_split("open_set_a", OBJECTS), make_split("open_set_a_dev", OBJECTS)
+@pytest.mark.parametrize("fold", DEV_FOLDS)
+def test_the_development_split_never_touches_open_set_a_test_categories(fold):
+    a, dev = make_split("open_set_a", OBJECTS), make_split(fold, OBJECTS)
     a_unseen = set(a.unseen)
     category = lambda o: o.rsplit("_", 1)[0]  # noqa: E731
     assert set(dev.set_aside) == a_unseen
@@ -57,4 +58,11 @@ def test_the_development_split_never_touches_open_set_a_test_categories():
     assert set(dev.train) < set(a.train) and not {category(o) for o in dev.train} & own
     assert {category(o) for o in dev.test if category(o) in own} == own  # every object of its own unseen tests
     assert len([o for o in dev.test if category(o) in own]) == 5 * 20
-    assert set(unseen_categories("open_set_a_dev")) == own | a_unseen  # the planner's "never trained on"
+    assert set(unseen_categories(fold)) == own | a_unseen  # the planner's "never trained on"
+
+
+def test_the_development_folds_hold_out_different_categories():
+    a_unseen = set(unseen_categories("open_set_a"))
+    own = [set(unseen_categories(f)) - a_unseen for f in DEV_FOLDS]
+    assert all(len(o) == 5 for o in own)
+    assert len(set().union(*own)) == 5 * len(DEV_FOLDS)  # no category held out by two folds

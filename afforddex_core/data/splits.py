@@ -5,7 +5,8 @@ Seen categories: 80 % of their objects train, 20 % test. Unseen categories: ever
 one-shot variant moves object 0 of each unseen category into training. Close set: every category
 seen. The development split `open_set_a_dev` sets Open Set A's unseen categories aside altogether (in
 neither train nor test) and holds out a few of its seen categories as its own unseen ones, so that AFMs
-can be chosen by their IoU on categories they never saw without looking at Open Set A's test categories.
+can be chosen by their IoU on categories they never saw without looking at Open Set A's test categories;
+`open_set_a_dev2` and `open_set_a_dev3` are two more such folds, with other held-out categories (DEV_FOLDS).
 The unseen lists are data (splits.yaml)."""
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from importlib import resources
 
 import yaml
 
-SPLITS = ("open_set_a", "open_set_b", "close_set", "one_shot_a", "one_shot_b", "open_set_a_dev")
+SPLITS = ("open_set_a", "open_set_b", "close_set", "one_shot_a", "one_shot_b", "open_set_a_dev", "open_set_a_dev2",
+          "open_set_a_dev3")
+DEV_FOLDS = ("open_set_a_dev", "open_set_a_dev2", "open_set_a_dev3")  # disjoint held-out seen categories of A
 
 
 @dataclass(frozen=True)

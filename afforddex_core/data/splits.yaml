@@ -12,5 +12,15 @@ open_set_b:
 open_set_a_dev:
   of: open_set_a
   unseen: [teapot, hammer, flashlight, phone, headphones]
+# Two more folds of the same kind, each holding out five other seen categories (no category is held out by two
+# folds), so that a choice made on held-out categories can be checked on three sets of them rather than fitted
+# to one. Fold 2's held-out part names all occur in its training; fold 3's pen tip and eyeglasses' frame and
+# temple do not (as fold 1's earcup, headband and lid, and Open Set A's test has new part names).
+open_set_a_dev2:
+  of: open_set_a
+  unseen: [mug, knife, camera, bottle, powerdrill]
+open_set_a_dev3:
+  of: open_set_a
+  unseen: [cup, wrench, gamecontroller, pen, eyeglasses]
 # Of seen categories, objects whose index % 5 == 4 are test objects (20 %); the rest train.
 test_every: 5
