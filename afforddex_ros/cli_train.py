@@ -73,7 +73,7 @@ def train(
     split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | close_set | one_shot_a | one_shot_b | "
                               "open_set_a_dev | open_set_a_dev2 | open_set_a_dev3 (A without its unseen categories, "
                               "five others held out; three folds)"),
-    epochs: int = typer.Option(0, help="epochs (0: the shipped models' CPU-sized schedules, 10 AFM / 8 GFM / 10 evaluator; the paper: 50 / 200)"),
+    epochs: int = typer.Option(0, help="epochs (0: the shipped models' CPU-sized schedules, 5 AFM / 8 GFM / 10 evaluator; the paper: 50 / 200)"),
     batch: int = typer.Option(0, help="batch size (0: the paper's, 16 AFM / 64 GFM and evaluator)"),
     points: int = typer.Option(0, help="cloud points per sample (0: 1024 AFM / 512 GFM)"),
     lr: float = typer.Option(2e-4), lr_min: float = typer.Option(2e-5), weight_decay: float = typer.Option(5e-6),

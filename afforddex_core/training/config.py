@@ -71,6 +71,6 @@ class TrainConfig:
 
 def defaults_for(model: str) -> dict:
     """The per-model defaults that differ from TrainConfig's: the shipped models' schedules."""
-    return {"afm": {"batch": 16, "points": 1024, "epochs": 10},
+    return {"afm": {"batch": 16, "points": 1024, "epochs": 5},
             "gfm": {"batch": 64, "points": 512, "epochs": 8},
             "evaluator": {"batch": 64, "points": 512, "epochs": 10}}[model]
