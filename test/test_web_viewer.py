@@ -129,7 +129,7 @@ def test_live_mode_shows_what_the_topics_carry(tmp_path, probe):
         img, text = _screenshot(port, "live:")
     finally:
         proc.terminate()
-        code = proc.wait(timeout=20)
+        code = proc.wait(timeout=60)  # under the full suite's load on two cores it has taken over 20 s
     assert code == 0, (tmp_path / "viewer.log").read_text()  # SIGTERM stops the live viewer cleanly
     assert "3000 points" in text and "2 grasps" in text, text
     _check_canvas(img, "live", hand=False)
