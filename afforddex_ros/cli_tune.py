@@ -21,6 +21,14 @@ def _floats(text: str, name: str) -> tuple[float, ...]:
     return values
 
 
+def _show(table: str, result: dict, out: Path | None) -> None:
+    """Print a tuning's table and, with `out`, write the whole result there as JSON."""
+    typer.echo(table)
+    if out is not None:
+        out.write_text(json.dumps(result, indent=1))
+        typer.echo(f"wrote {out}")
+
+
 def tune_afm(
     afm: Path = typer.Argument(..., help="AFM checkpoint (model.pt, last.pt or epoch_N.pt)"),
     data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory"),
@@ -50,10 +58,7 @@ def tune_afm(
     except (FileNotFoundError, ValueError, KeyError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
-    typer.echo(tuning_table(result))
-    if out is not None:
-        out.write_text(json.dumps(result, indent=1))
-        typer.echo(f"wrote {out}")
+    _show(tuning_table(result), result, out)
 
 
 def combine_tunings(
@@ -71,10 +76,7 @@ def combine_tunings(
     except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
-    typer.echo(folds_table(result))
-    if out is not None:
-        out.write_text(json.dumps(result, indent=1))
-        typer.echo(f"wrote {out}")
+    _show(folds_table(result), result, out)
 
 
 def calibrate_afm(
