@@ -29,13 +29,15 @@ DRIVERS = {"arm": ("mock_gen3_driver", "/joint_states", "arm driver is silent"),
 def test_a_driver_killed_or_frozen_mid_motion_aborts_within_1_s(probe, launch, which, fault):
     """kill: SIGKILL of the driver process; freeze: SIGSTOP (the process hangs: no states, no commands taken).
     The abort time is the dispatcher's own log stamp of the abort minus the fault's. On this 2-core machine a
-    stalled scheduler can delay the dispatcher; such a run (over 1 s) is repeated with fresh drivers, twice."""
+    stalled scheduler can delay the dispatcher, or starve a driver's state stream before the fault so that the goal
+    ends (driver silent) before moving; such a run is repeated with fresh drivers, twice."""
     probe.collect(JointState, "/joint_states")
     probe.collect(JointState, "/leap_hand/joint_states")
     probe.collect(JointTrajectory, TRAJ)
     probe.collect(JointState, "/cmd_leap")
     dispatch = launch([driver("grasp_dispatch", silence_timeout_s=0.5, **FAST)], name="dispatch")
-    took = []
+    took: list[float] = []
+    stalled: list[str] = []
     for attempt in range(3):
         arm = launch([driver("mock_gen3_driver")], name=f"arm_{attempt}")
         hand = launch([driver("mock_leap_driver")], name=f"hand_{attempt}")
@@ -45,7 +47,14 @@ def test_a_driver_killed_or_frozen_mid_motion_aborts_within_1_s(probe, launch, w
         wait_for(lambda c=count, t=topic: len(probe.messages(t)) > c + 20, 60, f"the fresh {which} driver's states")
         pid = wait_for(lambda v=victim, n=node: v.child_pids().get(n), 30, "the driver's pid")
         run = GoalRun(probe, reachable_goal())
-        run.wait_moving()
+        wait_for(lambda r=run: r.done.is_set() or r.moving(), 60, "motion under way")
+        if run.done.is_set():  # ended before any fault: only a starved (silent) driver may end it so
+            message = run.result.result.message
+            assert "driver is silent" in message, f"the goal ended before moving: {message}"
+            stalled.append(message)
+            arm.stop()
+            hand.stop()
+            continue
         sent_arm, sent_hand = len(probe.messages(TRAJ)), len(probe.messages("/cmd_leap"))
         fault_at = probe.now_s()
         os.kill(pid, signal.SIGKILL if fault == "kill" else signal.SIGSTOP)
@@ -73,7 +82,8 @@ def test_a_driver_killed_or_frozen_mid_motion_aborts_within_1_s(probe, launch, w
         hand.stop()
         if took[-1] <= 1.0:
             break
-    assert took[-1] <= 1.0, f"aborted {took} s after the fault"
+    assert took, f"every attempt's goal ended before moving: {stalled}"
+    assert took[-1] <= 1.0, f"aborted {took} s after the fault (stalled before the fault: {stalled})"
 
 
 def test_a_respawned_node_is_used_again_without_restarting_the_others(probe, launch):
