@@ -41,8 +41,6 @@ def tune_afm(
     levels: str = typer.Option("0.3,0.35,0.4,0.45,0.5,0.55,0.6,0.65,0.7", help="calibration levels to try"),
     neighbours: str = typer.Option("0,8,16,32", help="smoothing neighbour counts to try"),
     seed: int = typer.Option(0),
-    subset_turn: float = typer.Option(None, min=0.0, help="turn the AFM's subsets about z by angles spread over "
-                                      "[-DEG, DEG] (test-time augmentation; default: the AFM's own)"),
     out: Path = typer.Option(None, help="also write every setting's score as JSON here"),
 ) -> None:
     """Score AFM inference settings (temperature, map smoothing and calibration level) by Point IoU on a split's
@@ -53,7 +51,7 @@ def tune_afm(
         ks = tuple(int(k) for k in _floats(neighbours, "--neighbours"))
         cfg = TuneConfig(data=str(data), split=split, objects=objects, stride=stride,
                          temperatures=_floats(temperatures, "--temperatures"), levels=_floats(levels, "--levels"),
-                         neighbours=ks, seed=seed, subset_turn_deg=subset_turn)
+                         neighbours=ks, seed=seed)
         if any(not 0.0 < lv < 1.0 for lv in cfg.levels) or any(k < 0 for k in ks) or any(t < 0 for t in cfg.temperatures):
             raise ValueError("levels must lie in (0, 1), neighbours and temperatures be >= 0")
         result = tune(cfg, afm, log=typer.echo)

@@ -41,7 +41,6 @@ class AFMConfig:
     # nearest subset point, and averaged
     subset_points: int = 1024
     subsets: int = 4
-    subset_turn_deg: float = 0.0  # predict(): subset j turned about z by an angle spread over [-r, r] (subset_turns.py)
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
     normals: bool = False  # the cloud's normals as PointNet++ point features
     mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)

@@ -2,7 +2,7 @@
 
 The PointNet++ radii and neighbour counts hold at the training density, so a 4096-point cloud is seen as
 random 1024-point subsets (all in one batch per flow), each subset's map spread back to every point by its
-nearest subset point, and the maps averaged (each subset optionally turned about z first, subset_turns.py), then calibrated (calibration.py, the first flow's config). With several flows (an ensemble of AFMs, `ensemble.py`) the
+nearest subset point, and the maps averaged, then calibrated (calibration.py, the first flow's config). With several flows (an ensemble of AFMs, `ensemble.py`) the
 subsets are dealt out among them in turn, so an ensemble costs about what one AFM does.
 """
 
@@ -15,7 +15,6 @@ from typing import Protocol
 import torch
 
 from afforddex_core.affordance.calibration import calibrate
-from afforddex_core.affordance.subset_turns import turn_subsets
 
 
 class SubsetSampler(Protocol):
@@ -64,17 +63,13 @@ def _averaged(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.
     subs = torch.gather(clouds, 1, pick[..., None].expand(-1, -1, 3))
     sub_normals = None if normals is None else torch.gather(normals.repeat_interleave(k, dim=0), 1,
                                                             pick[..., None].expand(-1, -1, 3))
-    seen, seen_normals = subs, sub_normals
-    spread = float(getattr(flows[0].cfg, "subset_turn_deg", 0.0))
-    if spread > 0.0:  # test-time turns (subset_turns.py); the maps are spread back from the unturned subsets
-        seen, seen_normals = turn_subsets(subs, sub_normals, points, k, spread)
     # subset j of cloud i sits at row i k + j; flow f takes the subsets j = f share .. (f + 1) share - 1
     rows = torch.arange(b * k, device=points.device).view(b, len(flows), share)
     maps = torch.empty(b * k, m, device=points.device, dtype=points.dtype)
     for f, flow in enumerate(flows):
         r = rows[:, f].reshape(-1)
-        maps[r] = flow.sample(seen[r], text.repeat_interleave(share, dim=0),
+        maps[r] = flow.sample(subs[r], text.repeat_interleave(share, dim=0),
                               direction.repeat_interleave(share, dim=0), steps, generator, temperature,
-                              None if seen_normals is None else seen_normals[r])
+                              None if sub_normals is None else sub_normals[r])
     nearest = torch.cdist(clouds, subs).argmin(dim=-1)  # (B k, N)
     return torch.gather(maps, 1, nearest).view(b, k, n).mean(dim=1)

@@ -10,7 +10,7 @@ held out for choosing models (open_set_a_dev), so that the test categories stay 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +39,6 @@ class TuneConfig:
     neighbours: tuple[int, ...] = NEIGHBOURS
     steps: int = 10
     seed: int = 0
-    subset_turn_deg: float | None = None  # the subsets' test-time turns (subset_turns.py); None: the AFM's own
 
 
 @dataclass(frozen=True)
@@ -114,8 +113,6 @@ def score_grid(scenes: Sequence[SceneMaps], levels: Sequence[float], neighbours:
 def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) -> dict:
     """Every grid setting's Point IoU on `cfg`'s scenes, best first, and the AFM's own settings' score."""
     afm, _ = load_model(afm_path)
-    if cfg.subset_turn_deg is not None:
-        afm.cfg = replace(afm.cfg, subset_turn_deg=cfg.subset_turn_deg)
     own = afm.cfg
     scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride)
     if not scenes:
