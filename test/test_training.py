@@ -183,22 +183,19 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
                                 torch.zeros(1, 6), 2, 5, sampler=sampler)
             assert x.shape == (2, 25) and torch.isfinite(x).all()
     afm = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm_part"), split="close_set", epochs=1,
-                      batch=8, points=256, val_items=8, target="part", normals=True, mask_category=True,
-                      local_features=True)
+                      batch=8, points=256, val_items=8, target="part", normals=True, mask_category=True)
     assert np.isfinite(train(afm, log=lambda _: None)["train_loss"])
     part_afm = load_model(tmp_path / "afm_part" / "model.pt")[0]
-    assert part_afm.cfg.normals and part_afm.cfg.mask_category and part_afm.cfg.pointnet.centres == (256,)
+    assert part_afm.cfg.normals and part_afm.cfg.mask_category
     assert part_afm.sentence_for("hold the mug from above", "mug") == "hold the object from above"
     card = write_card(tmp_path / "afm_part", "afforddex train afm").read_text()
     assert "part map instead of the affordance" in card and "the category named 'the object'" in card
-    assert "local features" in card
     with pytest.raises(ValueError, match="GFM options"):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    for option in ("normals", "local_features"):
-        with pytest.raises(ValueError, match="local_features are AFM options"):
-            TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), **{option: True})
+    with pytest.raises(ValueError, match="normals and mask_category are AFM options"):
+        TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
 
 
 def test_validation_items_spread_over_the_whole_validation_set():

@@ -79,11 +79,6 @@ class PointNet2Config:
     out_features: int = 128
 
 
-# Only the fine level (2 and 5 cm balls): per-point features of the local geometry, none of the object's
-# shape at 8 cm (the AFM's `--local-features` trial; docs/models.md)
-LOCAL_POINTNET = PointNet2Config(centres=(256,), scales=(PointNet2Config().scales[0],))
-
-
 class PointNet2Segmenter(nn.Module):
     """Per-point features (B, N, out) of a cloud (B, N, 3) with optional input features (B, N, C)."""
 

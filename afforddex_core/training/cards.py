@@ -25,8 +25,6 @@ def write_card(run: Path, command: str) -> Path:
         kind += " (the cloud's normals as point features)"
     if cfg.get("mask_category"):
         kind += " (the category named 'the object' in its sentences)"
-    if cfg.get("local_features"):
-        kind += " (PointNet++ of the fine level alone: local features)"
     if cfg.get("penetration_loss"):
         kind += f" (trained with a penetration loss, weight {cfg['penetration_loss']:g})"
     lines = [f"# {kind}: {run.name}", "",
@@ -73,8 +71,7 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
     lines = [f"# Affordance Flow Matching with chosen inference settings: {out.stem}", "",
              f"- weights: `{cal['source']}` (epoch {state.get('epoch', '?')} of a {cfg['epochs']}-epoch schedule, "
              f"seed {cfg['seed']}, split `{cfg['split']}`, data sha1 `{state['data_hash'][:12]}`, normals "
-             f"{bool(cfg.get('normals'))}, category masked {bool(cfg.get('mask_category'))}, local features "
-             f"{bool(cfg.get('local_features'))})",
+             f"{bool(cfg.get('normals'))}, category masked {bool(cfg.get('mask_category'))})",
              f"- starting-noise temperature {cal['temperature']:g}; map calibration: smoothing over "
              f"{cal['neighbours']} nearest points, raw level {cal['level']:g} -> 0.5 (affordance/calibration.py)",
              f"- settings chosen on: {cal['chosen_on'] or 'given by hand'}",

@@ -19,7 +19,6 @@ from afforddex_core.hand.config import load_hand_config
 from afforddex_core.hand.model import HandModel
 from afforddex_core.nn import diffusion
 from afforddex_core.nn.flow import interpolate, one_step_estimate, sample_times
-from afforddex_core.nn.pointnet2 import LOCAL_POINTNET, PointNet2Config
 from afforddex_core.training.config import TrainConfig
 from afforddex_core.training.data import AffordanceItems, EvaluatorItems, GraspItems, _Scenes
 from afforddex_core.training.samplers import CategoryBatchSampler
@@ -61,9 +60,8 @@ class Task:
 class AFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
-        pointnet = LOCAL_POINTNET if cfg.local_features else PointNet2Config()
         self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals,
-                                              mask_category=cfg.mask_category, pointnet=pointnet))
+                                                    mask_category=cfg.mask_category))
 
     def loss(self, batch, model, generator):
         dev = next(model.parameters()).device
