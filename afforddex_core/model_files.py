@@ -6,6 +6,7 @@ gfm_language_only.pt, evaluator.pt, each with a model card); a user's own come f
 
 from __future__ import annotations
 
+import dataclasses
 from importlib import resources
 from pathlib import Path
 
@@ -32,11 +33,25 @@ def _pointnet(d: dict) -> PointNet2Config:
                            out_features=d["out_features"])
 
 
+_CONFIGS = {"afm": AFMConfig, "gfm": GFMConfig, "evaluator": EvaluatorConfig}
+
+
+def _check_settings(path: str | Path, kind: str, cfg: dict) -> None:
+    """A clear error for a config with settings this code does not know (a checkpoint of another version)."""
+    known = {f.name for f in dataclasses.fields(_CONFIGS[kind])}
+    unknown = sorted(set(cfg) - known)
+    if unknown:
+        raise ValueError(f"{path}: its {kind} config has settings this version does not know ({', '.join(unknown)}); "
+                         "it was written by another version of AffordDex")
+
+
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[torch.nn.Module, dict]:
     """(model in eval mode, checkpoint metadata) of an AFM (or AFM ensemble), GFM or evaluator checkpoint
     (model.pt or last.pt)."""
     ck = checkpoint.load(Path(path))
     cfg = dict(ck["model_config"])
+    if ck["kind"] in _CONFIGS:
+        _check_settings(path, ck["kind"], cfg)
     cfg["pointnet"] = _pointnet(cfg["pointnet"])
     if ck["kind"] == "afm" and "members" in ck:  # an ensemble (ensemble_file.py): one config, n weight sets
         model: torch.nn.Module = AFMEnsemble([AffordanceFlow(AFMConfig(**cfg)) for _ in ck["members"]])
