@@ -33,13 +33,14 @@ def _pointnet(d: dict) -> PointNet2Config:
                            out_features=d["out_features"])
 
 
-_CONFIGS = {"afm": AFMConfig, "gfm": GFMConfig, "evaluator": EvaluatorConfig}
+# each checkpoint kind's network and config class
+_KINDS: dict[str, tuple[type[torch.nn.Module], type]] = {
+    "afm": (AffordanceFlow, AFMConfig), "gfm": (GraspFlow, GFMConfig), "evaluator": (GraspEvaluator, EvaluatorConfig)}
 
 
-def _check_settings(path: str | Path, kind: str, cfg: dict) -> None:
+def _check_settings(path: str | Path, kind: str, config: type, cfg: dict) -> None:
     """A clear error for a config with settings this code does not know (a checkpoint of another version)."""
-    known = {f.name for f in dataclasses.fields(_CONFIGS[kind])}
-    unknown = sorted(set(cfg) - known)
+    unknown = sorted(set(cfg) - {f.name for f in dataclasses.fields(config)})
     if unknown:
         raise ValueError(f"{path}: its {kind} config has settings this version does not know ({', '.join(unknown)}); "
                          "it was written by another version of AffordDex")
@@ -49,20 +50,17 @@ def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[to
     """(model in eval mode, checkpoint metadata) of an AFM (or AFM ensemble), GFM or evaluator checkpoint
     (model.pt or last.pt)."""
     ck = checkpoint.load(Path(path))
-    cfg = dict(ck["model_config"])
-    if ck["kind"] in _CONFIGS:
-        _check_settings(path, ck["kind"], cfg)
-    cfg["pointnet"] = _pointnet(cfg["pointnet"])
-    if ck["kind"] == "afm" and "members" in ck:  # an ensemble (ensemble_file.py): one config, n weight sets
-        model: torch.nn.Module = AFMEnsemble([AffordanceFlow(AFMConfig(**cfg)) for _ in ck["members"]])
-    elif ck["kind"] == "afm":
-        model = AffordanceFlow(AFMConfig(**cfg))
-    elif ck["kind"] == "gfm":
-        model = GraspFlow(GFMConfig(**cfg))
-    elif ck["kind"] == "evaluator":
-        model = GraspEvaluator(EvaluatorConfig(**cfg))
-    else:
+    if ck["kind"] not in _KINDS:
         raise ValueError(f"{path}: unknown model kind {ck['kind']!r}")
+    net, config = _KINDS[ck["kind"]]
+    cfg = dict(ck["model_config"])
+    _check_settings(path, ck["kind"], config, cfg)
+    cfg["pointnet"] = _pointnet(cfg["pointnet"])
+    model_cfg = config(**cfg)
+    if ck["kind"] == "afm" and "members" in ck:  # an ensemble (ensemble_file.py): one config, n weight sets
+        model: torch.nn.Module = AFMEnsemble([net(model_cfg) for _ in ck["members"]])
+    else:
+        model = net(model_cfg)
     model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in ck["model"].items()})
     meta = {k: v for k, v in ck.items() if k not in ("model", "optimizer")}
     return model.to(device).eval(), meta

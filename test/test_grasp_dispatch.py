@@ -77,10 +77,14 @@ class GoalRun:
         """The approach is 10 % done."""
         return any(p == "approach" and pr > 0.1 for _, p, pr in self.feedback)
 
+    def moved(self, timeout: float = 60) -> bool:
+        """Until the approach is 10 % done (True) or the goal ends first (False)."""
+        wait_for(lambda: self.done.is_set() or self.moving(), timeout, "motion under way")
+        return not self.done.is_set()
+
     def wait_moving(self, timeout: float = 60) -> None:
         """Until the approach is 10 % done; a goal that ends first fails the test with its message."""
-        wait_for(lambda: self.done.is_set() or self.moving(), timeout, "motion under way")
-        assert not self.done.is_set(), f"the goal ended before moving: {self.result.result.message}"
+        assert self.moved(timeout), f"the goal ended before moving: {self.result.result.message}"
 
     def phases(self) -> list[str]:
         out: list[str] = []

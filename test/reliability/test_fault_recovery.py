@@ -47,8 +47,7 @@ def test_a_driver_killed_or_frozen_mid_motion_aborts_within_1_s(probe, launch, w
         wait_for(lambda c=count, t=topic: len(probe.messages(t)) > c + 20, 60, f"the fresh {which} driver's states")
         pid = wait_for(lambda v=victim, n=node: v.child_pids().get(n), 30, "the driver's pid")
         run = GoalRun(probe, reachable_goal())
-        wait_for(lambda r=run: r.done.is_set() or r.moving(), 60, "motion under way")
-        if run.done.is_set():  # ended before any fault: only a starved (silent) driver may end it so
+        if not run.moved():  # ended before any fault: only a starved (silent) driver may end it so
             message = run.result.result.message
             assert "driver is silent" in message, f"the goal ended before moving: {message}"
             stalled.append(message)
