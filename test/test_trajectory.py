@@ -81,3 +81,12 @@ def test_a_cubic_overshoot_past_the_velocity_limit_is_caught():
 def test_continuous_joints_use_the_two_pi_cap():
     p = plan([TrajectoryPoint(10.0, np.r_[6.0, HOME[1:]])])
     assert p.final_positions[0] == 6.0
+
+
+def test_a_cubic_that_overshoots_a_position_limit_between_points_is_caught():
+    # both points lie inside joint_2's range, but the spline through them at speed swings past 2.24 rad
+    near = np.r_[HOME[0], 2.2, HOME[2:]]
+    v = np.r_[0, 0.8, 0, 0, 0, 0]
+    with pytest.raises(TrajectoryRejected, match="segment 1: the interpolated path takes joint_2 outside"):
+        plan([TrajectoryPoint(4.0, near, v), TrajectoryPoint(8.0, near, np.zeros(6))])
+    plan([TrajectoryPoint(4.0, near, np.zeros(6)), TrajectoryPoint(8.0, near, np.zeros(6))])  # at rest: inside

@@ -70,12 +70,13 @@ class PlannedTrajectory:
         return _segment(self, k, t - self.times[k])
 
 
-def _segment(p: PlannedTrajectory, k: int, s: float) -> tuple[np.ndarray, np.ndarray]:
+def _segment(p: PlannedTrajectory, k: int, s: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and velocities s seconds into segment k; s may be a column (S, 1) of times, giving (S, J)."""
     dt = p.times[k + 1] - p.times[k]
     q0, q1 = p.positions[k], p.positions[k + 1]
     kind = p.kinds[k]
     if kind == "linear":
-        return q0 + (q1 - q0) * (s / dt), (q1 - q0) / dt
+        return q0 + (q1 - q0) * (s / dt), (q1 - q0) / dt + 0.0 * s
     v0, v1 = p.velocities[k], p.velocities[k + 1]
     if kind == "cubic":
         a2 = (3.0 * (q1 - q0) / dt - 2.0 * v0 - v1) / dt
@@ -176,17 +177,18 @@ def plan_trajectory(
 
 def _check_path(p: PlannedTrajectory, group: JointGroup) -> None:
     """Reject a trajectory whose interpolated path leaves the position or velocity limits."""
+    v_max = group.max_velocity * (1 + _VELOCITY_TOL)
     for k in range(len(p.kinds)):
         dt = p.times[k + 1] - p.times[k]
-        for s in np.linspace(0.0, dt, _SAMPLES_PER_SEGMENT):
-            q, v = _segment(p, k, float(s))
-            fast = np.flatnonzero(np.abs(v) > group.max_velocity * (1 + _VELOCITY_TOL))
-            if fast.size:
-                j = int(fast[0])
-                raise TrajectoryRejected(
-                    f"segment {k} (to point {k}): {group.names[j]} needs {abs(v[j]):.4f} rad/s, "
-                    f"above its limit {group.max_velocity[j]:.4f}"
-                )
-            outside = group.outside_limits(q, 1e-6)
-            if outside:
-                raise TrajectoryRejected(f"segment {k}: the interpolated path takes {outside[0]} outside its limits")
+        q, v = _segment(p, k, np.linspace(0.0, dt, _SAMPLES_PER_SEGMENT)[:, None])  # all samples at once
+        fast = np.abs(v) > v_max
+        if fast.any():
+            j = int(np.flatnonzero(fast.any(axis=0))[0])
+            raise TrajectoryRejected(
+                f"segment {k} (to point {k}): {group.names[j]} needs {float(np.abs(v[:, j]).max()):.4f} rad/s, "
+                f"above its limit {group.max_velocity[j]:.4f}"
+            )
+        outside = (q < group.lower - 1e-6) | (q > group.upper + 1e-6)
+        if outside.any():
+            j = int(np.flatnonzero(outside.any(axis=0))[0])
+            raise TrajectoryRejected(f"segment {k}: the interpolated path takes {group.names[j]} outside its limits")
