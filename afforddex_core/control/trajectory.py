@@ -76,7 +76,7 @@ def _segment(p: PlannedTrajectory, k: int, s: float | np.ndarray) -> tuple[np.nd
     q0, q1 = p.positions[k], p.positions[k + 1]
     kind = p.kinds[k]
     if kind == "linear":
-        return q0 + (q1 - q0) * (s / dt), (q1 - q0) / dt + 0.0 * s
+        return q0 + (q1 - q0) * (s / dt), (q1 - q0) / dt + 0.0 * s  # + 0 s: one velocity row per time in s
     v0, v1 = p.velocities[k], p.velocities[k + 1]
     if kind == "cubic":
         a2 = (3.0 * (q1 - q0) / dt - 2.0 * v0 - v1) / dt
@@ -188,7 +188,6 @@ def _check_path(p: PlannedTrajectory, group: JointGroup) -> None:
                 f"segment {k} (to point {k}): {group.names[j]} needs {float(np.abs(v[:, j]).max()):.4f} rad/s, "
                 f"above its limit {group.max_velocity[j]:.4f}"
             )
-        outside = (q < group.lower - 1e-6) | (q > group.upper + 1e-6)
-        if outside.any():
-            j = int(np.flatnonzero(outside.any(axis=0))[0])
-            raise TrajectoryRejected(f"segment {k}: the interpolated path takes {group.names[j]} outside its limits")
+        outside = group.outside_limits(q, 1e-6)
+        if outside:
+            raise TrajectoryRejected(f"segment {k}: the interpolated path takes {outside[0]} outside its limits")

@@ -68,7 +68,7 @@ class JointGroup:
         return np.clip(np.asarray(q, dtype=float), self.lower, self.upper)
 
     def outside_limits(self, q: np.ndarray, tol: float = 1e-9) -> list[str]:
-        """Names of joints whose value in q lies outside the limits."""
+        """Names of joints whose value in q (J,), or in any row of q (..., J), lies outside the limits."""
         q = np.asarray(q, dtype=float)
         bad = (q < self.lower - tol) | (q > self.upper + tol)
-        return [self.names[i] for i in np.flatnonzero(bad)]
+        return [self.names[i] for i in np.flatnonzero(bad.reshape(-1, bad.shape[-1]).any(axis=0))]
