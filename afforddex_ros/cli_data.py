@@ -14,7 +14,7 @@ data_app = typer.Typer(no_args_is_help=True, help="Build and inspect the open-se
 @data_app.command("build")
 def data_build(
     out: Path = typer.Option(Path("dataset/release"), help="output directory (resumes when it exists)"),
-    preset: str = typer.Option("default", help="default (every category x 20) | tiny (tests) | large"),
+    preset: str = typer.Option("default", help="default (the core categories x 20) | extra (the extra categories x 20) | tiny (tests) | large"),
     categories: str = typer.Option("", help="comma-separated categories (default: the preset's)"),
     objects_per_category: int = typer.Option(0, help="objects per category (default: the preset's)"),
     first_index: int = typer.Option(0, help="each category's first object index: 20 builds new instances "

@@ -87,3 +87,12 @@ def test_bad_input_is_named():
         build_object("mug", 0, {"r": 0.04})
     with pytest.raises(ObjectError, match="has no part 'lid'"):
         sample_object("mug", 0, 0).sdf(torch.zeros(1, 3), part="lid")
+
+
+def test_the_default_release_is_the_core_group_and_the_extra_group_is_apart():
+    core, extra = set(category_names("core")), set(category_names("extra"))
+    assert len(core) == 32 and len(extra) >= 6 and not core & extra
+    assert core | extra == set(CATEGORIES)
+    from afforddex_core.data.builder.plan import preset
+
+    assert set(preset("default").categories) == core and set(preset("extra").categories) == extra

@@ -10,10 +10,10 @@ from afforddex_core.data.splits import DEV_FOLDS, SPLITS, make_split, unseen_cat
 OBJECTS = [(c, i) for c in category_names() for i in range(20)]
 
 
-def test_open_sets_are_disjoint_thirds_of_known_categories():
+def test_open_sets_are_disjoint_thirds_of_the_default_release_categories():
     a, b = set(unseen_categories("open_set_a")), set(unseen_categories("open_set_b"))
-    n = len(category_names())
-    assert not a & b and (a | b) <= set(category_names())
+    n = len(category_names("core"))
+    assert not a & b and (a | b) <= set(category_names("core"))
     assert abs(len(a) - n / 3) <= 1 and abs(len(b) - n / 3) <= 1
 
 

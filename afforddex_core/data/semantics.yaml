@@ -35,3 +35,10 @@ camera:         {parts: [body, lens], use: [body], hold: [body, lens], lift: [bo
 binoculars:     {parts: [body, eyepiece], use: [body], hold: [body], lift: [body], handover: [body]}
 headphones:     {parts: [headband, earcup], use: [earcup], hold: [headband, earcup], lift: [headband], handover: [headband]}
 eyeglasses:     {parts: [frame, temple, lens], use: [temple], hold: [frame, temple], lift: [frame, temple], handover: [frame]}
+# The extra categories (objects/household.py, dataset/release_extra): training categories beyond the default release.
+dumbbell:       {parts: [handle, weight], use: [handle], hold: [handle], lift: [handle, weight], handover: [weight]}
+bucket:         {parts: [handle, body], use: [handle], hold: [handle, body], lift: [handle], handover: [body]}
+padlock:        {parts: [shackle, body], use: [body], hold: [body], lift: [shackle, body], handover: [body]}
+toolbox:        {parts: [handle, body], use: [handle], hold: [handle, body], lift: [handle], handover: [body]}
+iron:           {parts: [handle, body], use: [handle], hold: [handle], lift: [handle, body], handover: [body]}
+dustpan:        {parts: [handle, scoop], use: [handle], hold: [handle], lift: [handle, scoop], handover: [scoop]}

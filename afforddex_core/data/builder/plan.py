@@ -56,16 +56,19 @@ class BuildPlan:
 
 
 def preset(name: str) -> BuildPlan:
-    """default: every category x 20 objects (LEAP). tiny: 4 categories x 1 object, light synthesis, for tests.
-    large: every category x 80 objects, for machines with many cores, run as shards."""
+    """default: the core categories x 20 objects (LEAP). extra: the extra categories x 20 (dataset/release_extra).
+    tiny: 4 categories x 1 object, light synthesis, for tests. large: the core categories x 80 objects, for
+    machines with many cores, run as shards."""
     if name == "default":
-        return BuildPlan(tuple(category_names()), 20)
+        return BuildPlan(tuple(category_names("core")), 20)
+    if name == "extra":
+        return BuildPlan(tuple(category_names("extra")), 20)
     if name == "large":
-        return BuildPlan(tuple(category_names()), 80)
+        return BuildPlan(tuple(category_names("core")), 80)
     if name == "tiny":
         light = SynthesisConfig(groups_per_object=2, candidates_per_group=12, optimiser=OptimiserConfig(steps=60))
         return BuildPlan(("cylinder", "mug", "bottle", "knife"), 1, synthesis=light)
-    raise BuildError(f"unknown preset {name!r}; known: default, tiny, large")
+    raise BuildError(f"unknown preset {name!r}; known: default, extra, tiny, large")
 
 
 def parse_shard(text: str) -> tuple[int, int]:

@@ -24,6 +24,7 @@ class Category:
     support: str
     ranges: dict[str, tuple[float, float]]  # parameter -> (low, high), drawn uniformly
     build: Callable[[Params], list[Piece]]
+    group: str = "core"  # "core": the default release's categories; "extra": dataset/release_extra's
 
     def sample(self, rng: np.random.Generator) -> Params:
         return {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in self.ranges.items()}
@@ -32,11 +33,12 @@ class Category:
 CATEGORIES: dict[str, Category] = {}
 
 
-def category(name: str, parts: tuple[str, ...], support: str = "table", **ranges: tuple[float, float]):
+def category(name: str, parts: tuple[str, ...], support: str = "table", group: str = "core",
+             **ranges: tuple[float, float]):
     """Register a build function as the category `name` with its parameter ranges (metres)."""
 
     def register(build: Callable[[Params], list[Piece]]):
-        CATEGORIES[name] = Category(name, parts, support, ranges, build)
+        CATEGORIES[name] = Category(name, parts, support, ranges, build, group)
         return build
 
     return register
@@ -78,11 +80,12 @@ def sample_object(name: str, index: int, seed: int) -> ObjectInstance:
     return build_object(name, index, cat.sample(np.random.default_rng(key)))
 
 
-def category_names() -> list[str]:
+def category_names(group: str | None = None) -> list[str]:
+    """Every category's name, or those of one group ("core": the default release's)."""
     _load()
-    return sorted(CATEGORIES)
+    return sorted(n for n, c in CATEGORIES.items() if group is None or c.group == group)
 
 
 def _load() -> None:
     if not CATEGORIES:
-        from afforddex_core.data.objects import containers, devices, tools  # noqa: F401  (registers them)
+        from afforddex_core.data.objects import containers, devices, household, tools  # noqa: F401  (registers them)

@@ -69,6 +69,9 @@ parts:
   earcup: [ear cup, ear cups, earcups, earpiece, ear piece]
   frame: [frames]
   temple: [temples]
+  weight: [weights, weight plate, plates]
+  shackle: [shackles, hoop]
+  scoop: [scoops]
 # Category-specific part synonyms (an "edge" of a bowl is its rim, of a knife its blade).
 category_parts:
   mug: {edge: rim}
@@ -115,6 +118,12 @@ categories:
   binoculars: [binoculars, binocular]
   headphones: [headphones, headphone, headset]
   eyeglasses: [eyeglasses, glasses, spectacles, specs]
+  dumbbell: [dumbbell, dumbbells, hand weight, free weight]
+  bucket: [bucket, buckets, pail]
+  padlock: [padlock, padlocks, lock]
+  toolbox: [toolbox, tool box, toolboxes, tool case]
+  iron: [iron, clothes iron, steam iron, flat iron]
+  dustpan: [dustpan, dust pan, dustpans]
 
 # Nouns that never name the object to grasp.
 generic_nouns: [thing, object, item, one, stuff, it, that, this, something, anything]
