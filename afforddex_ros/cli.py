@@ -58,7 +58,7 @@ def launch(
 def demo(
     command: str = typer.Option(None, help='what the person asks (default: "pick up the mug by its handle")'),
     out: Path = typer.Option(Path("demo_output"), help="each run writes a new folder here: PNGs, MCAP, report"),
-    grasps: int = typer.Option(16, min=1, max=256, help="grasps asked of PlanGrasp"),
+    grasps: int = typer.Option(32, min=1, max=256, help="grasps asked of PlanGrasp (most are refused by the arm's collision checks)"),
     attempts: int = typer.Option(4, min=1, help="grasps executed at most until one lifts the mug"),
     drivers_only: bool = typer.Option(False, "--drivers-only", help="only the mock drivers: one arm trajectory "
                                                                     "and one hand pose, then the tracking error"),

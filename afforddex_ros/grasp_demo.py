@@ -63,7 +63,7 @@ RECORDED = [*REPLAYED, "/afforddex/scene_cloud", "/afforddex/affordance", "/affo
 class DemoConfig:
     command: str = DEMO_COMMAND
     out: Path = Path("demo_output")  # each run writes a new folder under it
-    grasps: int = 16  # asked of PlanGrasp
+    grasps: int = 32  # asked of PlanGrasp: most are refused by the arm's collision checks, so ask for many
     attempts: int = 4  # grasps executed at most (refused ones do not count)
     startup_s: float = 180.0  # the suite's services and the twin's states must be up within this
     step_s: float = 120.0  # the longest any one step (capture, plan, one execution) may take

@@ -48,7 +48,11 @@ class PlanOptions:
     arm_max_acceleration: float = 2.0  # rad/s^2
     hand_max_acceleration: float = 20.0  # rad/s^2
     cartesian_steps: int = 5  # IK waypoints along the straight approach and lift
-    close_start: float = 0.6  # fraction of the approach after which the hand closes to the grasp
+    # fraction of the straight approach after which the hand starts closing to the grasp; 0: it closes all along,
+    # which reaches the grasp shape at a gentler finger speed (more twin lifts: bench-twin 29/29 against 28/29 at
+    # 0.6, and the demo's handle grasp held however late the hand's stream ran, where at 0.6 it held only while
+    # the fingers were still closing as the lift began)
+    close_start: float = 0.0
     pregrasp_hold_s: float = 0.3
     squeeze_min_s: float = 0.5
     check_step: float = 0.02  # rad: collision checks at least this fine along the path
@@ -151,7 +155,7 @@ class GraspPlanner:
     # ---- pieces -------------------------------------------------------------------------------
     def _closing(self, f: float) -> float:
         """How far the hand has closed when the palm is fraction f along the approach: the fingers keep
-        the pre-shape until `close_start`, so they do not sweep into the object from afar."""
+        the pre-shape until `close_start`, then close in step with the palm."""
         s = self.options.close_start
         return float(np.clip((f - s) / (1.0 - s), 0.0, 1.0))
 
