@@ -145,3 +145,16 @@ def test_contact_sheet_is_drawn(scenes, tmp_path):
     out = contact_sheet(sorted((scenes / "scenes").glob("*.npz")), tmp_path / "sheet.png")
     pixels = np.asarray(Image.open(out).convert("L"), dtype=float)
     assert pixels.std() > 10, "the sheet is not blank"
+
+
+def test_a_scene_whose_views_see_too_few_points_is_skipped_and_named_not_a_crash(release, tmp_path, monkeypatch):
+    import afforddex_core.data.scenes.make_scene as make_scene
+
+    def too_few(*_args, **_kwargs):
+        raise ValueError("only 3991 points after voxel filtering; need 4096")
+
+    monkeypatch.setattr(make_scene, "render_scene", too_few)
+    summary = rebuild(release, tmp_path, scenes_per_object=2, workers=0, **QUIET)
+    assert summary.scenes_made == 0 and summary.scenes_failed == 4
+    failures = [json.loads(line) for line in (tmp_path / "failures.jsonl").read_text().splitlines()]
+    assert len(failures) == 4 and all("3991 points" in f["reason"] for f in failures)

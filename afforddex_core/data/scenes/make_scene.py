@@ -53,7 +53,10 @@ def make_scene(obj: ObjectInstance, grasps: list[dict], model: HandModel, scene_
     keep = np.array([clearance.hits(links[i]) is None for i in range(len(grasps))])
     if not keep.any():
         raise SceneError(f"{obj.name}: every grasp hits the support in scene {scene_index}")
-    cloud = render_scene(obj, to_scene, placement.support, seed)
+    try:
+        cloud = render_scene(obj, to_scene, placement.support, seed)
+    except ValueError as exc:  # the views see too little of a small object for the cloud's points, even at 1 mm
+        raise SceneError(f"{obj.name}, scene {scene_index}: {exc}") from exc
     surfaces = model.surface_points(pose)[0].detach().numpy()[keep]
     kept = [g for g, k in zip(grasps, keep, strict=True) if k]
     # each kept grasp's group in the scene: its part and the world direction its object-frame direction turned to
