@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from afforddex_core.data.objects import category_names, get_category
+from afforddex_core.data.objects.catalog import CORE, EXTRA
 from afforddex_core.data.synthesis.optimise import OptimiserConfig
 from afforddex_core.data.synthesis.synthesize import SynthesisConfig
 
@@ -60,11 +61,11 @@ def preset(name: str) -> BuildPlan:
     tiny: 4 categories x 1 object, light synthesis, for tests. large: the core categories x 80 objects, for
     machines with many cores, run as shards."""
     if name == "default":
-        return BuildPlan(tuple(category_names("core")), 20)
+        return BuildPlan(tuple(category_names(CORE)), 20)
     if name == "extra":
-        return BuildPlan(tuple(category_names("extra")), 20)
+        return BuildPlan(tuple(category_names(EXTRA)), 20)
     if name == "large":
-        return BuildPlan(tuple(category_names("core")), 80)
+        return BuildPlan(tuple(category_names(CORE)), 80)
     if name == "tiny":
         light = SynthesisConfig(groups_per_object=2, candidates_per_group=12, optimiser=OptimiserConfig(steps=60))
         return BuildPlan(("cylinder", "mug", "bottle", "knife"), 1, synthesis=light)

@@ -15,6 +15,7 @@ from afforddex_core.data.objects.instance import ObjectError, ObjectInstance
 from afforddex_core.data.objects.pieces import Piece
 
 Params = dict[str, float]
+CORE, EXTRA = "core", "extra"  # category groups: the default release's, dataset/release_extra's
 
 
 @dataclass(frozen=True)
@@ -24,7 +25,7 @@ class Category:
     support: str
     ranges: dict[str, tuple[float, float]]  # parameter -> (low, high), drawn uniformly
     build: Callable[[Params], list[Piece]]
-    group: str = "core"  # "core": the default release's categories; "extra": dataset/release_extra's
+    group: str = CORE
 
     def sample(self, rng: np.random.Generator) -> Params:
         return {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in self.ranges.items()}
@@ -33,7 +34,7 @@ class Category:
 CATEGORIES: dict[str, Category] = {}
 
 
-def category(name: str, parts: tuple[str, ...], support: str = "table", group: str = "core",
+def category(name: str, parts: tuple[str, ...], support: str = "table", group: str = CORE,
              **ranges: tuple[float, float]):
     """Register a build function as the category `name` with its parameter ranges (metres)."""
 

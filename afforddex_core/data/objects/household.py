@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from afforddex_core.data.objects.catalog import Params, category
+from afforddex_core.data.objects.catalog import EXTRA, Params, category
 from afforddex_core.data.objects.pieces import Piece, arc, box, capsule, cylinder
-
-EXTRA = "extra"
 
 
 @category("dumbbell", ("handle", "weight"), group=EXTRA, handle=(0.09, 0.12), rh=(0.013, 0.017), r=(0.035, 0.05),
