@@ -183,18 +183,32 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
                                 torch.zeros(1, 6), 2, 5, sampler=sampler)
             assert x.shape == (2, 25) and torch.isfinite(x).all()
     afm = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm_part"), split="close_set", epochs=1,
-                      batch=8, points=256, val_items=8, target="part", normals=True, mask_category=True)
+                      batch=8, points=256, val_items=8, target="part", normals=True, mask_category=True,
+                      augment=True)
     assert np.isfinite(train(afm, log=lambda _: None)["train_loss"])
+    from afforddex_core.training.tasks import make_datasets
+
+    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
+    augmented, held = make_datasets(afm, objects, objects)
+    assert augmented.augment is not None and held.augment is None  # validation clouds are never changed
+    for items, moved in ((augmented, True), (held, False)):
+        item = items[0]
+        scene = torch.from_numpy(load_scene(str(tiny / "scenes" / f"{items.items[0][0]}.npz"))["points"])
+        exact = "donot_use_mm_for_euclid_dist"
+        off_cloud = torch.cdist(item["points"], scene, compute_mode=exact).min(dim=1).values.max()
+        assert (off_cloud > 1e-3) if moved else (off_cloud < 1e-6)
+        assert torch.allclose(item["normals"].norm(dim=1), torch.ones(256), atol=1e-4)
     part_afm = load_model(tmp_path / "afm_part" / "model.pt")[0]
     assert part_afm.cfg.normals and part_afm.cfg.mask_category
     assert part_afm.sentence_for("hold the mug from above", "mug") == "hold the object from above"
     card = write_card(tmp_path / "afm_part", "afforddex train afm").read_text()
     assert "part map instead of the affordance" in card and "the category named 'the object'" in card
+    assert "turned and stretched" in card
     with pytest.raises(ValueError, match="GFM options"):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    with pytest.raises(ValueError, match="normals and mask_category are AFM options"):
+    with pytest.raises(ValueError, match="normals, mask_category and augment are AFM options"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
 
 

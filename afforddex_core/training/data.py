@@ -20,6 +20,7 @@ from torch.utils.data import Dataset
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
+from afforddex_core.training.shape_augment import ShapeAugment
 
 
 def dataset_split(root: Path, split: str) -> tuple[Split, list[dict]]:
@@ -96,6 +97,12 @@ class _Scenes(Dataset):
 
 
 class AffordanceItems(_Scenes):
+    """AFM items; `augment` (training only) turns and stretches each item's cloud (shape_augment.py)."""
+
+    def __init__(self, *args, augment: ShapeAugment | None = None, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.augment = augment
+
     def _items(self, scene: dict) -> list[tuple]:
         return [(scene["scene"], g, k) for g, n in enumerate(scene["sentences"]) for k in range(n)]
 
@@ -108,7 +115,10 @@ class AffordanceItems(_Scenes):
         group = z["meta"]["groups"][g]
         members = np.flatnonzero(z["grasp_group"] == g)
         grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
-        return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(z["normals"][pick]),
+        points, normals = z["points"][pick], z["normals"][pick]
+        if self.augment is not None:
+            points, normals = self.augment(points, normals, rng)
+        return {"points": torch.from_numpy(points), "normals": torch.from_numpy(normals),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
                 "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}
 

@@ -23,6 +23,7 @@ from afforddex_core.training.config import TrainConfig
 from afforddex_core.training.data import AffordanceItems, EvaluatorItems, GraspItems, _Scenes
 from afforddex_core.training.samplers import CategoryBatchSampler
 from afforddex_core.training.sentences import SentenceTable
+from afforddex_core.training.shape_augment import ShapeAugment
 
 LOSS_HAND_POINTS = 256  # hand surface samples for the chamfer loss
 EVALUATOR_CATEGORIES = 8  # categories in each evaluator batch (supplement B.1)
@@ -161,7 +162,9 @@ class EvaluatorTask(Task):
 def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Scenes, _Scenes]:
     """(training items, validation items, fixed subsets)."""
     kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems}[cfg.model]
-    return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category),
+    augment = {"augment": ShapeAugment()} if cfg.augment else {}  # AFM only (TrainConfig checks)
+    return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category,
+                 **augment),
             kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True, target=cfg.target,
                  masked=cfg.mask_category))
 
