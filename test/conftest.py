@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import tempfile
 
+from cpu_share import cpu_threads
 from domain_coordinator import domain_id
 
 _DOMAIN = domain_id()
@@ -17,6 +18,8 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_STATIC_PEERS", None)
 os.environ["ROS_LOG_DIR"] = tempfile.mkdtemp(prefix="afforddex_test_roslog_")
 os.environ.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+if "PYTEST_XDIST_WORKER" in os.environ:  # a worker's share, read by torch at its import here and in node processes
+    os.environ["OMP_NUM_THREADS"] = str(cpu_threads())
 
 pytest_plugins = ["ros_fixtures"]
 

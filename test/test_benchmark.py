@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from cpu_share import cpu_threads
 
 from afforddex_core.benchmark.methods import METHODS, MODELS, model_path, parse_methods, parse_split
 from afforddex_core.benchmark.run import BenchConfig, merge_results, run_benchmark
@@ -49,7 +50,7 @@ def _cfg(scenes, **kw) -> BenchConfig:
 
 
 def test_ground_truth_beats_random_poses_on_every_intention_metric(scenes):
-    torch.set_num_threads(2)
+    torch.set_num_threads(cpu_threads())
     result = run_benchmark(_cfg(scenes), [METHODS["ours"]])
     gt, rnd = result["methods"]["ground_truth"], result["methods"]["random"]
     assert result["scenes"] >= 9 and gt["grasps"] >= 30
@@ -69,7 +70,7 @@ def _figures(result: dict) -> dict:
 
 
 def test_same_seed_same_numbers_whatever_else_runs(scenes):
-    torch.set_num_threads(2)
+    torch.set_num_threads(cpu_threads())
     cfg = _cfg(scenes, stride=4, iterations=10)
     both = run_benchmark(cfg, [METHODS["gt_affordance"], METHODS["ours"]])
     alone = run_benchmark(cfg, [METHODS["gt_affordance"]])
@@ -109,7 +110,7 @@ def test_cli_writes_the_tables_json_and_charts_and_names_untrained_methods(scene
 def test_eval_models_scores_raw_and_optimised_grasps_reproducibly(scenes):
     """`afforddex eval models` (the issue-8 table): the same seed gives the same numbers; the optimisation
     lowers the mean max-penetration of the shipped GFM's grasps; every figure is in its range."""
-    torch.set_num_threads(2)
+    torch.set_num_threads(cpu_threads())
     data, release = scenes
     cfg = EvalConfig(data=str(data), release=str(release), stride=4, grasps=2, iterations=40)
     d = shipped_dir()

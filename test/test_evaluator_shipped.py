@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from cpu_share import cpu_threads
 
 from afforddex_core.data.builder.rebuild import object_from_record
 from afforddex_core.eval.feature_metrics import FeatureMetrics
@@ -35,7 +36,7 @@ def _first_objects(count: int) -> list[dict]:
 
 
 def test_ground_truth_grasps_find_their_guidance_far_above_chance():
-    torch.set_num_threads(2)
+    torch.set_num_threads(cpu_threads())
     evaluator, meta = load_model(shipped_dir() / "evaluator.pt")
     assert meta["kind"] == "evaluator"
     metrics = FeatureMetrics(evaluator, load_hand_config("leap_right"), get_text_encoder("minilm"))

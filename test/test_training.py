@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from cpu_share import cpu_threads
 
 from afforddex_core.data.builder.plan import preset
 from afforddex_core.data.builder.rebuild import rebuild
@@ -44,7 +45,7 @@ def _losses(run: Path) -> list[float]:
 
 
 def test_afm_and_gfm_losses_go_down_and_checkpoints_load(tiny, tmp_path):
-    torch.set_num_threads(2)
+    torch.set_num_threads(cpu_threads())
     afm = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm"), split="close_set", epochs=6, batch=8,
                       points=512, val_items=0)
     train(afm, log=lambda _: None)
@@ -141,7 +142,7 @@ def test_the_table_term_lifts_the_hand_above_a_given_table_top(tiny):
 
 def test_the_evaluator_learns_to_tell_grasp_groups_apart_on_the_tiny_dataset(tiny, tmp_path):
     """Its contrastive loss goes down, batches hold every category, and the trained checkpoint loads."""
-    torch.set_num_threads(2)
+    torch.set_num_threads(cpu_threads())
     cfg = TrainConfig(model="evaluator", data=str(tiny), out=str(tmp_path / "ev"), split="close_set", epochs=6,
                       batch=16, points=256, val_items=32)
     train(cfg, log=lambda _: None)
@@ -158,7 +159,7 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
     from afforddex_core.training.cards import write_card
     from afforddex_core.training.data import AffordanceItems, GraspItems
 
-    torch.set_num_threads(2)
+    torch.set_num_threads(cpu_threads())
     objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
     grasp_items = GraspItems(tiny, objects, 256, target="contact")
     name, k = grasp_items.items[0]
