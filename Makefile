@@ -12,7 +12,7 @@ SYSTEM_PACKAGES := cmake g++ make libusb-1.0-0
 TEST_SYSTEM_PACKAGES := chromium  # the web viewer's browser test (headless)
 PYTEST_ARGS ?=
 # two pytest-xdist workers, each test file whole on one: much of the suite's time is spent waiting on ROS node
-# processes, so on two cores the suite takes about 16 min against 25 in one process (PYTEST_WORKERS= for one)
+# processes; each worker's torch uses its share of the cores (test/cpu_share.py). PYTEST_WORKERS= for one process
 PYTEST_WORKERS ?= -n 2 --dist loadfile
 
 MSG_SOURCES := $(shell find msg_defs/msg msg_defs/srv msg_defs/action -type f) msg_defs/CMakeLists.txt msg_defs/package.xml msg_defs/pyproject.toml
