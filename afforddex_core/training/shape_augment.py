@@ -12,6 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import torch
+
+from afforddex_core.nn.cloud_frame import cloud_origin
 
 
 @dataclass(frozen=True)
@@ -39,8 +42,7 @@ class ShapeAugment:
                  ) -> tuple[np.ndarray, np.ndarray]:
         """(points, unit normals) of one cloud (N, 3) after a random augmentation, float32."""
         m = self.matrix(rng)
-        lo, hi = points.min(axis=0), points.max(axis=0)
-        origin = np.array([0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), lo[2]])
+        origin = cloud_origin(torch.from_numpy(points)[None])[0].numpy()
         moved = (points - origin) @ m.T + origin
         turned = normals @ np.linalg.inv(m)  # rows n -> (M^-T n)^T
         turned /= np.maximum(np.linalg.norm(turned, axis=1, keepdims=True), 1e-12)
