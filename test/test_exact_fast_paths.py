@@ -104,6 +104,38 @@ def test_adam_steps_match_torch_adam_fused_bit_for_bit():
         AdamSteps(ours, lrs[:2])
 
 
+def test_adam_steps_in_a_compiled_graph_match_torch_adam_to_rounding():
+    """step_in_graph (the compiled optimisation's update, traced with its gradient) against torch's fused Adam:
+    the same steps to float rounding, eager and as a torch.compile graph that updates the tensors in place."""
+    g = torch.Generator().manual_seed(3)
+    start = [torch.randn(8, 3, generator=g), torch.randn(8, 16, generator=g)]
+    lrs = [3e-4, 3e-3]
+    target = [torch.randn(x.shape, generator=g) for x in start]
+
+    def grads_of(params):
+        return torch.func.grad(lambda *ps: sum(((p - t) ** 2 * (1 + p.abs())).sum()
+                                               for p, t in zip(ps, target, strict=True)), argnums=(0, 1))(*params)
+
+    def step(adam):
+        adam.step_in_graph(grads_of(adam.params))
+
+    ref = [x.clone().requires_grad_(True) for x in start]
+    opt = torch.optim.Adam([{"params": [p], "lr": lr} for p, lr in zip(ref, lrs, strict=True)], fused=True)
+    eager, compiled = AdamSteps([x.clone() for x in start], lrs), AdamSteps([x.clone() for x in start], lrs)
+    compiled_step = torch.compile(step, fullgraph=True, dynamic=False)
+    for _ in range(30):
+        opt.zero_grad(set_to_none=True)
+        sum(((p - t) ** 2 * (1 + p.abs())).sum() for p, t in zip(ref, target, strict=True)).backward()
+        opt.step()
+        step(eager)
+        compiled_step(compiled)
+    moved = max(float((a.detach() - x).abs().max()) for a, x in zip(ref, start, strict=True))
+    assert moved > 1e-3  # the steps did something
+    for a, b, c in zip(ref, eager.params, compiled.params, strict=True):
+        torch.testing.assert_close(b, a.detach(), rtol=1e-5, atol=1e-6)
+        torch.testing.assert_close(c, a.detach(), rtol=1e-5, atol=1e-6)
+
+
 def test_body_points_gradient_matches_plain_autograd_bit_for_bit(hand):
     r6, t, q = _poses(hand, 5, 8)
     with torch.no_grad():

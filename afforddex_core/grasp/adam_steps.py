@@ -1,7 +1,8 @@
 """Adam for a handful of tensors with their own step sizes, by the fused kernel that
 torch.optim.Adam(fused=True) runs, called directly: the same arithmetic, bit for bit, without the
 optimiser's per-step Python (parameter groups, state look-ups, grouping by device), which costs more
-than the arithmetic when the tensors are a few hundred numbers, as in the grasp optimisation."""
+than the arithmetic when the tensors are a few hundred numbers, as in the grasp optimisation. The compiled
+optimisation traces step_in_graph instead, the same update in plain tensor arithmetic."""
 
 from __future__ import annotations
 
@@ -32,3 +33,16 @@ class AdamSteps:
             torch._fused_adam_([self.params[i]], [grad], [self.exp_avg[i]], [self.exp_avg_sq[i]], [],
                                [self.steps[i]], amsgrad=False, lr=lr, beta1=self.betas[0], beta2=self.betas[1],
                                weight_decay=0.0, eps=self.eps, maximize=False)
+
+    def step_in_graph(self, grads: Sequence[torch.Tensor]) -> None:
+        """step() by plain tensor arithmetic, for a torch.compile graph to trace and fuse with the gradient's
+        computation (the fused kernel is opaque to it): Adam's update in its textbook order, equal to the
+        fused kernel's to float rounding."""
+        b1, b2 = self.betas
+        for p, g, m, v, n, lr in zip(self.params, grads, self.exp_avg, self.exp_avg_sq, self.steps, self.lrs,
+                                     strict=True):
+            n.add_(1.0)
+            m.mul_(b1).add_(g, alpha=1.0 - b1)
+            v.mul_(b2).addcmul_(g, g, value=1.0 - b2)
+            denom = (v.sqrt() / torch.sqrt(1.0 - b2 ** n)).add_(self.eps)
+            p.sub_(m / denom * (lr / (1.0 - b1 ** n)))

@@ -12,11 +12,12 @@ L_spen        the hand's self-penetration; L_joint: distance outside the joint l
 L_table       sum of depths of the hand's collision spheres below the table plane (z = table_z + margin)
 The penetration term looks at the cloud points nearest each hand (re-picked every 25 iterations).
 All grasps of a request are optimised together as one batch with Adam.
-With `compiled`, each step's loss and gradient and each re-pick run as torch.compile (inductor) graphs: on 2
-CPU cores 200 steps take about 0.45 s instead of 1.2 s, after a first call that compiles for about 40 s (again
-for a new batch size; the compiled code is cached on disk). The terms are the same ones by plain autograd; the
-loss and gradient agree with the eager path's to about 1e-4 of their size (float sums in another order). Over
-200 steps that can flip a choice of nearest points, so a grasp may end a few millimetres elsewhere.
+With `compiled`, each step (loss, gradient by torch.func.grad, Adam's update) and each re-pick run as
+torch.compile (inductor) graphs: on 2 CPU cores 200 steps take about 0.35-0.45 s instead of 1.2 s, after a
+first call that compiles for about a minute (again for a new batch size; the compiled code is cached on
+disk). The terms are the same ones by plain autograd; the loss and gradient agree with the eager path's to
+about 1e-4 of their size (float sums in another order), Adam's update with the fused kernel's to rounding.
+Over 200 steps that can flip a choice of nearest points, so a grasp may end a few millimetres elsewhere.
 """
 
 from __future__ import annotations
@@ -125,6 +126,12 @@ def _pick(hand: HandModel, cloud: torch.Tensor, area: torch.Tensor, r6: torch.Te
     return area_near, points, cand.shapes, cand.kind, cand.size
 
 
+# inductor options for the optimisation's graphs, whose tensors are a few thousand numbers, most of them xyz
+# triples: one thread (two threads' synchronisation costs more than it parallelises), 8-wide vectors (16-wide
+# ones run mostly masked over a last dimension of 3) and a C++ wrapper (the Python one's per-kernel calls and
+# allocations cost about as much as the kernels); on 2 CPU cores each step 1.3 ms instead of 2.0 ms
+_SMALL_TENSORS = {"cpp.threads": 1, "cpp.simdlen": 8, "cpp_wrapper": True}
+
 # compiled for the first request's sizes; the affordance area's size changes between requests, and a second
 # size makes torch.compile recompile once with that size symbolic
 _compiled_pick = torch.compile(_pick)
@@ -175,8 +182,24 @@ def _step_total(hand: HandModel, r6: torch.Tensor, t: torch.Tensor, q: torch.Ten
     return loss_terms(hand, pose, near, coarse, cfg, dense)["total"].sum()
 
 
+def _step_gradient(hand: HandModel, r6: torch.Tensor, t: torch.Tensor, q: torch.Tensor, near: _NearCloud,
+                   coarse: _Coarse, cfg: OptimizeConfig) -> tuple[torch.Tensor, ...]:
+    """The gradient of the dense step loss by (t, r6, q), by torch.func.grad: traced as one graph, so that
+    torch.compile fuses the forward and backward passes and no autograd graph is built at run time."""
+    def total(t: torch.Tensor, r6: torch.Tensor, q: torch.Tensor) -> torch.Tensor:
+        return _step_total(hand, r6, t, q, near, coarse, cfg, True)
+
+    return torch.func.grad(total, argnums=(0, 1, 2))(t, r6, q)
+
+
+def _adam_step(hand: HandModel, adam: AdamSteps, near: _NearCloud, coarse: _Coarse, cfg: OptimizeConfig) -> None:
+    """One step of the compiled path: the gradient (_step_gradient) and Adam's update of (t, r6, q) in place."""
+    t, r6, q = adam.params
+    adam.step_in_graph(_step_gradient(hand, r6, t, q, near, coarse, cfg))
+
+
 # compiled at its first call, per shape (dynamic=False: no slower shape-generic code)
-_compiled_step_total = torch.compile(_step_total, fullgraph=True, dynamic=False)
+_compiled_adam_step = torch.compile(_adam_step, fullgraph=True, dynamic=False, options=_SMALL_TENSORS)
 
 
 def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.Tensor, joints: torch.Tensor,
@@ -197,17 +220,20 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
         tips = hand.fingertips(start)
         coarse = _Coarse(tips, _area_distance(hand.contact_candidates(start)[0], area) < cfg.tau1,
                          _area_distance(tips, area) < cfg.tau3)
-    r6 = matrix_to_rot6d(rotation.to(dt)).clone().requires_grad_(True)
-    t = translation.to(dt).clone().requires_grad_(True)
-    q = joints.to(dt).clone().requires_grad_(True)
+    # the compiled path differentiates by torch.func; the eager one by autograd through its sparse backward passes
+    r6 = matrix_to_rot6d(rotation.to(dt)).clone().requires_grad_(not cfg.compiled)
+    t = translation.to(dt).clone().requires_grad_(not cfg.compiled)
+    q = joints.to(dt).clone().requires_grad_(not cfg.compiled)
     adam = AdamSteps([t, r6, q], [cfg.lr_translation, cfg.lr_rotation, cfg.lr_joints])
     near = _NearCloud(hand, cloud, area, cfg)
-    step_total = _compiled_step_total if cfg.compiled else _step_total
     for i in range(cfg.iterations):
         if i % cfg.refresh_every == 0:
             near.refresh(r6, t, q)
-        total = step_total(hand, r6, t, q, near, coarse, cfg, cfg.compiled)
-        adam.step(torch.autograd.grad(total, [t, r6, q]))
+        if cfg.compiled:
+            _compiled_adam_step(hand, adam, near, coarse, cfg)
+        else:
+            total = _step_total(hand, r6, t, q, near, coarse, cfg, False)
+            adam.step(torch.autograd.grad(total, [t, r6, q]))
     with torch.no_grad():
         q_final = torch.maximum(torch.minimum(q, hand.upper), hand.lower)
         rot = rot6d_to_matrix(r6)
