@@ -70,7 +70,7 @@ class PlannerConfig:
     seed: int = 0
     optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
     # torch.compile the GFM's velocity network and the optimisation's steps: on 2 CPU cores a call takes about
-    # 0.6 s less, after a first call that compiles for about a minute. The graphs are compiled for the first
+    # 1 s less, after a first call that compiles for about a minute. The graphs are compiled for the first
     # call's grasp count; a request for another count runs in batches of that count (the last one padded with
     # samples that are dropped), so it never compiles again
     compiled: bool = False

@@ -13,7 +13,7 @@ bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks that print figure
 bench_app.command("stages")(bench_stages)
 
 
-COMPILE_HELP = ("torch.compile the GFM's network and the optimisation's steps: about 0.6 s less per plan on 2 "
+COMPILE_HELP = ("torch.compile the GFM's network and the optimisation's steps: about 1 s less per plan on 2 "
                 "CPU cores, after a first call that compiles for about a minute")
 
 

@@ -77,7 +77,7 @@ class GraspGenerationNode(Node):
         clearance = declare(self, "table_clearance", cfg.optimize.table_margin,
                             "How far above the table top the hand's collision spheres stay (m)", low=0.0, high=0.1)
         compiled = declare(self, "compile", False,
-                           "torch.compile the GFM's network and the optimisation's steps: about 0.6 s less per "
+                           "torch.compile the GFM's network and the optimisation's steps: about 1 s less per "
                            "request on 2 CPU cores; the node compiles for num_grasps at start (about a minute); "
                            "a request for another grasp count runs in batches of num_grasps, without compiling")
         cfg = dataclasses.replace(cfg, compiled=compiled, optimize=dataclasses.replace(

@@ -18,7 +18,7 @@ grasp_generation:
     gfm_temperature: -1.0  # the GFM's starting-noise scale; negative: the checkpoint's (the shipped GFM: 0.5)
     num_grasps: 8
     optimize_iterations: 200
-    compile: false  # true: torch.compile the GFM and the optimisation (~0.6 s less a request; ~1 min at start)
+    compile: false  # true: torch.compile the GFM and the optimisation (~1 s less a request; ~1 min at start)
     use_table: true
     table_clearance: 0.003
     check_reachability: true  # IK of each grasp and its pre-grasp (base_pose, approach_distance: robot.yaml)
