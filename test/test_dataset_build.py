@@ -12,9 +12,11 @@ import time
 from pathlib import Path
 
 import pytest
+import torch
 
 from afforddex_core.data.builder import store as store_module
 from afforddex_core.data.builder.plan import BuildError, BuildPlan, parse_shard, preset, shard_objects
+from afforddex_core.data.builder.pool import results
 from afforddex_core.data.builder.runner import run_build
 from afforddex_core.data.builder.stats import release_stats
 from afforddex_core.data.builder.store import ReleaseStore
@@ -45,6 +47,25 @@ def test_same_seed_same_data_and_resume_skips_done_objects(tmp_path):
     assert again.objects_skipped == 2 and again.objects_done == 0
     stats = release_stats(a)
     assert stats["objects"] == 2 and stats["grasps"] == first.grasps
+
+
+def test_an_in_process_build_gives_the_caller_its_thread_count_back(tmp_path):
+    """workers=0 runs the workers' set-up (one torch thread each) in the caller's process: afterwards the caller's
+    torch thread count is what it was, also when the build stops with an error."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+
+    def fails(x: int) -> int:
+        raise RuntimeError(f"task {x}")
+
+    try:
+        run_build(PLAN, tmp_path / "a", workers=0, report=lambda _: None)
+        assert torch.get_num_threads() == 2
+        with pytest.raises(RuntimeError, match="task 1"):
+            list(results(fails, [1, 2], 0, torch.set_num_threads, (1,)))
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
 
 
 def test_a_killed_build_resumes_without_duplicates_or_losses(tmp_path):

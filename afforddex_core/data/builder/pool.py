@@ -10,8 +10,14 @@ from typing import Any
 
 def results(fn: Callable, tasks: Iterable, workers: int, init: Callable[..., None], initargs: tuple) -> Iterator[Any]:
     if workers == 0:
-        init(*initargs)
-        yield from map(fn, tasks)
+        import torch
+
+        threads = torch.get_num_threads()  # the workers' init sets their own; the caller's is given back
+        try:
+            init(*initargs)
+            yield from map(fn, tasks)
+        finally:
+            torch.set_num_threads(threads)
         return
     with mp.get_context("spawn").Pool(workers, initializer=init, initargs=initargs) as pool:
         yield from pool.imap_unordered(fn, tasks)
