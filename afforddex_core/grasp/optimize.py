@@ -198,8 +198,14 @@ def _adam_step(hand: HandModel, adam: AdamSteps, near: _NearCloud, coarse: _Coar
     adam.step_in_graph(_step_gradient(hand, r6, t, q, near, coarse, cfg))
 
 
-# compiled at its first call, per shape (dynamic=False: no slower shape-generic code)
-_compiled_adam_step = torch.compile(_adam_step, fullgraph=True, dynamic=False, options=_SMALL_TENSORS)
+def _adam_step_on_gpu(hand: HandModel, adam: AdamSteps, near: _NearCloud, coarse: _Coarse, cfg: OptimizeConfig) -> None:
+    """_adam_step under its own name: its compiled graphs keep inductor's defaults (_SMALL_TENSORS is for CPUs)."""
+    _adam_step(hand, adam, near, coarse, cfg)
+
+
+# compiled at their first call, per shape (dynamic=False: no slower shape-generic code)
+_compiled_adam_step = {"cpu": torch.compile(_adam_step, fullgraph=True, dynamic=False, options=_SMALL_TENSORS),
+                       "gpu": torch.compile(_adam_step_on_gpu, fullgraph=True, dynamic=False)}
 
 
 def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.Tensor, joints: torch.Tensor,
@@ -226,11 +232,12 @@ def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.
     q = joints.to(dt).clone().requires_grad_(not cfg.compiled)
     adam = AdamSteps([t, r6, q], [cfg.lr_translation, cfg.lr_rotation, cfg.lr_joints])
     near = _NearCloud(hand, cloud, area, cfg)
+    compiled_step = _compiled_adam_step["cpu" if t.device.type == "cpu" else "gpu"]
     for i in range(cfg.iterations):
         if i % cfg.refresh_every == 0:
             near.refresh(r6, t, q)
         if cfg.compiled:
-            _compiled_adam_step(hand, adam, near, coarse, cfg)
+            compiled_step(hand, adam, near, coarse, cfg)
         else:
             total = _step_total(hand, r6, t, q, near, coarse, cfg, False)
             adam.step(torch.autograd.grad(total, [t, r6, q]))
