@@ -112,9 +112,11 @@ def test_adam_steps_in_a_compiled_graph_match_torch_adam_to_rounding():
     lrs = [3e-4, 3e-3]
     target = [torch.randn(x.shape, generator=g) for x in start]
 
+    def loss(params):
+        return sum(((p - t) ** 2 * (1 + p.abs())).sum() for p, t in zip(params, target, strict=True))
+
     def grads_of(params):
-        return torch.func.grad(lambda *ps: sum(((p - t) ** 2 * (1 + p.abs())).sum()
-                                               for p, t in zip(ps, target, strict=True)), argnums=(0, 1))(*params)
+        return torch.func.grad(lambda *ps: loss(ps), argnums=(0, 1))(*params)
 
     def step(adam):
         adam.step_in_graph(grads_of(adam.params))
@@ -125,7 +127,7 @@ def test_adam_steps_in_a_compiled_graph_match_torch_adam_to_rounding():
     compiled_step = torch.compile(step, fullgraph=True, dynamic=False)
     for _ in range(30):
         opt.zero_grad(set_to_none=True)
-        sum(((p - t) ** 2 * (1 + p.abs())).sum() for p, t in zip(ref, target, strict=True)).backward()
+        loss(ref).backward()
         opt.step()
         step(eager)
         compiled_step(compiled)

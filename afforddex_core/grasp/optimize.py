@@ -198,14 +198,10 @@ def _adam_step(hand: HandModel, adam: AdamSteps, near: _NearCloud, coarse: _Coar
     adam.step_in_graph(_step_gradient(hand, r6, t, q, near, coarse, cfg))
 
 
-def _adam_step_on_gpu(hand: HandModel, adam: AdamSteps, near: _NearCloud, coarse: _Coarse, cfg: OptimizeConfig) -> None:
-    """_adam_step under its own name: its compiled graphs keep inductor's defaults (_SMALL_TENSORS is for CPUs)."""
-    _adam_step(hand, adam, near, coarse, cfg)
-
-
-# compiled at their first call, per shape (dynamic=False: no slower shape-generic code)
+# compiled at their first call, per shape (dynamic=False: no slower shape-generic code); _SMALL_TENSORS is for
+# CPUs, a GPU's graphs keep inductor's defaults (dynamo keeps each backend's graphs apart)
 _compiled_adam_step = {"cpu": torch.compile(_adam_step, fullgraph=True, dynamic=False, options=_SMALL_TENSORS),
-                       "gpu": torch.compile(_adam_step_on_gpu, fullgraph=True, dynamic=False)}
+                       "gpu": torch.compile(_adam_step, fullgraph=True, dynamic=False)}
 
 
 def optimize_grasps(hand: HandModel, rotation: torch.Tensor, translation: torch.Tensor, joints: torch.Tensor,
