@@ -131,6 +131,40 @@ def test_scene_cloud_blocks_the_arm_but_not_the_grasp_contact():
                      CollisionWorld(ARM.description, Table(), cloud=wall))
 
 
+def test_batched_forward_kinematics_equals_the_single_configuration_one():
+    rng = np.random.default_rng(4)
+    lower, upper = np.r_[ARM.arm.lower, HAND.lower], np.r_[ARM.arm.upper, HAND.upper]
+    q = rng.uniform(np.maximum(lower, -3.0), np.minimum(upper, 3.0), (50, 22))
+    batch = ARM.link_poses_batch(q)
+    for k in range(len(q)):
+        single = ARM.link_poses(q[k, :6], q[k, 6:])
+        assert all(np.allclose(batch[name][k], pose, atol=1e-12) for name, pose in single.items())
+
+
+def test_the_batched_collision_check_finds_what_the_single_one_finds():
+    """first_collision's bounds only skip pairs that cannot touch: over random configurations near a cloud and
+    the table its verdict on each equals check's, and on a run of them it names the first that check hits."""
+    rng = np.random.default_rng(5)
+    box = rng.uniform((-0.3, -0.3, 0.3), (0.0, 0.3, 0.5), (3000, 3))  # a block of points within the arm's reach
+    world = CollisionWorld(ARM.description, Table(), cloud=box)
+    lower, upper = np.r_[ARM.arm.lower, HAND.lower], np.r_[ARM.arm.upper, HAND.upper]
+    q = rng.uniform(np.maximum(lower, -3.0), np.minimum(upper, 3.0), (300, 22))
+    batch = ARM.link_poses_batch(q)
+    verdicts = {"table": 0, "scene cloud": 0, None: 0}
+    for k in range(len(q)):
+        one = {name: poses[k:k + 1] for name, poses in batch.items()}
+        for exempt in (frozenset(), frozenset(link.name for link in LEAP_RIGHT.links)):
+            expected = world.check(ARM.link_poses(q[k, :6], q[k, 6:]), exempt)
+            found = world.first_collision(one, exempt)
+            assert (found[1] if found else None) == expected, k
+            verdicts[expected.other if expected else None] += 1
+    assert min(verdicts.values()) >= 20, verdicts  # every verdict occurs often enough to mean something
+    hits = [k for k in range(len(q)) if world.check(ARM.link_poses(q[k, :6], q[k, 6:])) is not None]
+    assert world.first_collision(batch)[0] == hits[0]
+    clear = [k for k in range(len(q)) if k not in hits]
+    assert world.first_collision({name: poses[clear] for name, poses in batch.items()}) is None
+
+
 def test_a_measured_start_a_little_past_a_limit_is_planned_from_the_limit():
     """After a squeeze the twin's (or a real hand's) joint state can read a joint just past its limit; the
     next grasp must still plan from there, and a state far outside is refused with the joint named."""

@@ -12,7 +12,7 @@ from afforddex_core.robots.description import Pose, RobotDescription
 from afforddex_core.robots.gen3 import GEN3, GEN3_6DOF, GEN3_HOME
 from afforddex_core.robots.gen3_leap import DEFAULT_MOUNT, gen3_with_leap
 from afforddex_core.robots.joints import JointGroup
-from afforddex_core.robots.kinematics import link_poses
+from afforddex_core.robots.kinematics import link_poses, link_poses_batch
 from afforddex_core.robots.leap_hand import LEAP_HAND, LEAP_RIGHT
 
 # Where the demo and the twin put the arm base: 55 cm behind the object, on the table top.
@@ -52,6 +52,10 @@ class ArmModel:
         """World poses of every link of arm and hand."""
         q = np.concatenate([np.asarray(q_arm, dtype=float), np.asarray(q_hand, dtype=float)])
         return link_poses(self.description, q, base=self.base)
+
+    def link_poses_batch(self, q: np.ndarray) -> dict[str, np.ndarray]:
+        """World poses (K, 4, 4) of every link for K configurations q (K, 6 arm + 16 hand joints)."""
+        return link_poses_batch(self.description, q, base=self.base)
 
     @property
     def hand_root(self) -> str:

@@ -1,4 +1,9 @@
-"""Collision checks of arm and hand against the table and the scene cloud (python-fcl)."""
+"""Collision checks of arm and hand against the table and the scene cloud (python-fcl).
+
+`first_collision` checks many configurations of a path at once: a geom goes to fcl only where cheap, conservative
+bounds allow a contact (its lowest point at or below the table top; a voxel centre within its bounding sphere plus
+a voxel's half diagonal), so it finds what `check` finds, configuration by configuration, about ten times faster.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +11,7 @@ from dataclasses import dataclass, field
 
 import fcl
 import numpy as np
+from scipy.spatial import cKDTree
 
 from afforddex_core.robots.description import Geom, RobotDescription
 
@@ -29,6 +35,9 @@ class Collision:
     other: str  # "table" or "scene cloud"
 
 
+_SLACK = 1e-6  # m added to the bounds, for rounding
+
+
 def _fcl_geometry(g: Geom):
     if g.kind == "box":
         return fcl.Box(*(2.0 * np.asarray(g.size[:3])))
@@ -39,6 +48,30 @@ def _fcl_geometry(g: Geom):
     if g.kind == "sphere":
         return fcl.Sphere(g.size[0])
     raise ValueError(f"unsupported geom kind {g.kind}")
+
+
+def _bounding_radius(g: Geom) -> float:
+    """Radius of a sphere about the geom's origin that holds the whole geom."""
+    if g.kind == "box":
+        return float(np.linalg.norm(g.size))
+    if g.kind == "sphere":
+        return float(g.size[0])
+    radius, half = g.size
+    return float(radius + half) if g.kind == "capsule" else float(np.hypot(radius, half))
+
+
+def _lowest_z(g: Geom, m: np.ndarray) -> np.ndarray:
+    """(K,) lowest world z of the geom at world transforms m (K, 4, 4)."""
+    r, z = m[:, 2, :3], m[:, 2, 3]  # each pose's world-z row of the rotation, and its height
+    if g.kind == "box":
+        return z - np.abs(r) @ np.asarray(g.size)
+    if g.kind == "sphere":
+        return z - g.size[0]
+    radius, half = g.size
+    axis_z = np.abs(r[:, 2])  # the geom's own z axis, along which capsules and cylinders run, seen in world z
+    if g.kind == "capsule":
+        return z - half * axis_z - radius
+    return z - half * axis_z - radius * np.sqrt(np.clip(1.0 - axis_z**2, 0.0, 1.0))
 
 
 @dataclass
@@ -61,17 +94,56 @@ class CollisionWorld:
             center = np.array([t.center_xy[0], t.center_xy[1], t.top_z + self.clearance - t.thickness / 2])
             self._table = fcl.CollisionObject(box, fcl.Transform(center))
         self._cloud = None
+        self._voxel_centres: cKDTree | None = None
         if self.cloud is not None and len(self.cloud):
             pts = np.asarray(self.cloud, dtype=float)
             if self.table is not None:
                 pts = pts[pts[:, 2] > self.table.top_z + 0.5 * self.voxel]  # the table is the box above
             keys = np.unique(np.floor(pts / self.voxel).astype(np.int64), axis=0)
+            self._voxel_centres = cKDTree((keys + 0.5) * self.voxel) if len(keys) else None
             objects = [fcl.CollisionObject(fcl.Box(self.voxel, self.voxel, self.voxel),
                                            fcl.Transform((k + 0.5) * self.voxel)) for k in keys]
             if objects:
                 self._cloud = fcl.DynamicAABBTreeCollisionManager()
                 self._cloud.registerObjects(objects)
                 self._cloud.setup()
+
+    def first_collision(self, poses: dict[str, np.ndarray], cloud_exempt: set[str] | frozenset[str] = frozenset()
+                        ) -> tuple[int, Collision] | None:
+        """(index, collision) of the first of K configurations in collision, given every link's world poses
+        (K, 4, 4), or None: the same verdict as `check` on each configuration in turn."""
+        k = len(next(iter(poses.values())))
+        # candidates[configuration, geom]: pairs the bounds cannot rule out, in `check`'s order (table, cloud)
+        table_cells, cloud_cells, order = [], [], []
+        for name, geoms in self._links:
+            for g, obj in geoms:
+                m = poses[name] @ g.pose.matrix
+                order.append((name, g, obj, m))
+                near_table = np.zeros(k, dtype=bool)
+                if self._table is not None and name not in TABLE_EXEMPT:
+                    near_table = _lowest_z(g, m) <= self.table.top_z + self.clearance + _SLACK
+                table_cells.append(near_table)
+                near_cloud = np.zeros(k, dtype=bool)
+                if self._voxel_centres is not None and name not in cloud_exempt:
+                    reach = _bounding_radius(g) + 0.5 * np.sqrt(3.0) * self.voxel + _SLACK
+                    distance, _ = self._voxel_centres.query(m[:, :3, 3], distance_upper_bound=reach)
+                    near_cloud = np.isfinite(distance)
+                cloud_cells.append(near_cloud)
+        table_hits, cloud_hits = np.stack(table_cells, axis=1), np.stack(cloud_cells, axis=1)
+        request = fcl.CollisionRequest()
+        for i in np.flatnonzero(table_hits.any(axis=1) | cloud_hits.any(axis=1)):
+            for j, (name, _g, obj, m) in enumerate(order):
+                if not (table_hits[i, j] or cloud_hits[i, j]):
+                    continue
+                obj.setTransform(fcl.Transform(m[i, :3, :3], m[i, :3, 3]))
+                if table_hits[i, j] and fcl.collide(obj, self._table, request, fcl.CollisionResult()):
+                    return int(i), Collision(name, "table")
+                if cloud_hits[i, j]:
+                    data = fcl.CollisionData(request, fcl.CollisionResult())
+                    self._cloud.collide(obj, data, fcl.defaultCollisionCallback)
+                    if data.result.is_collision:
+                        return int(i), Collision(name, "scene cloud")
+        return None
 
     def check(self, poses: dict[str, np.ndarray], cloud_exempt: set[str] | frozenset[str] = frozenset()
               ) -> Collision | None:

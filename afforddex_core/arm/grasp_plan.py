@@ -8,7 +8,6 @@ along the palm's -z (its palmar normal); the pre-grasp pose backs the palm off a
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -249,20 +248,26 @@ class GraspPlanner:
 
     def _check(self, motion: GraspMotion, world: CollisionWorld) -> None:
         hand_links = frozenset(link.name for link in LEAP_RIGHT.links)
-        n_arm = len(self.arm.arm)
         for seg in motion.segments:
-            q = seg.path.positions
-            # sample finer than the trajectory where joints move fast
-            steps = np.max(np.abs(np.diff(q, axis=0)), axis=1) if len(q) > 1 else np.zeros(0)
-            for i in range(len(q)):
-                subs = [0.0] if i == 0 else np.linspace(0.0, 1.0, int(math.ceil(steps[i - 1] / self.options.check_step)) + 1)[1:]
-                for f in subs:
-                    qi = q[i] if i == 0 else q[i - 1] + f * (q[i] - q[i - 1])
-                    poses = self.arm.link_poses(qi[:n_arm], qi[n_arm:])
-                    exempt = hand_links if seg.phase in _CONTACT_PHASES else frozenset()
-                    hit = world.check(poses, exempt)
-                    if hit is not None:
-                        progress = (seg.path.times[max(i - 1, 0)] + f * (seg.path.times[i] - seg.path.times[max(i - 1, 0)])
-                                    ) / max(seg.path.duration, 1e-9)
-                        raise PlanError(f"collision in the {seg.phase} segment at {100 * progress:.0f}%: link "
-                                        f"'{hit.link}' hits the {hit.other}", seg.phase, hit.link)
+            q, progress = self._check_samples(seg.path, self.options.check_step)
+            exempt = hand_links if seg.phase in _CONTACT_PHASES else frozenset()
+            found = world.first_collision(self.arm.link_poses_batch(q), exempt)
+            if found is not None:
+                i, hit = found
+                raise PlanError(f"collision in the {seg.phase} segment at {100 * progress[i]:.0f}%: link "
+                                f"'{hit.link}' hits the {hit.other}", seg.phase, hit.link)
+
+    @staticmethod
+    def _check_samples(path: TimedPath, step: float) -> tuple[np.ndarray, np.ndarray]:
+        """(configurations (S, 22), their fractions of the segment's duration): the path's samples, and between
+        two samples as many evenly spaced ones as keep every joint's step under `step` (sampling finer where
+        joints move fast)."""
+        q, times = path.positions, path.times
+        duration = max(path.duration, 1e-9)
+        counts = np.ceil(np.max(np.abs(np.diff(q, axis=0)), axis=1, initial=0.0) / step).astype(int)
+        start = np.repeat(np.arange(len(q) - 1), counts)  # each sample's interval q[i] -> q[i + 1]
+        first = np.repeat(np.cumsum(counts) - counts, counts)
+        f = (np.arange(len(start)) - first + 1) / np.repeat(counts, counts)  # 1/c, 2/c, .., 1 along each interval
+        configs = q[start] + f[:, None] * (q[start + 1] - q[start])
+        fractions = (times[start] + f * (times[start + 1] - times[start])) / duration
+        return np.concatenate([q[:1], configs]), np.r_[times[0] / duration, fractions]
