@@ -1,8 +1,9 @@
 """The planner facade: a scene cloud and a command (or an Instruction) -> ranked dexterous grasps.
 
 intention (parser) -> AFM (affordance per point) -> GFM (coarse grasps) -> affordance-guided optimisation
--> ranking. score = affordance contact (mean affordance at the hand's contacts) - max penetration / 5 mm
-- 0.5 when fewer than two hand links touch the cloud - 1 when a given reachability check fails.
+-> ranking. score = affordance contact (mean affordance at the hand's contacts) - (max penetration of the cloud
++ max depth of the hand below the table top, when the optimisation has one) / 5 mm - 0.5 when fewer than two hand links touch the cloud - 1 when a given execution check fails (the arm's:
+arm/reachability.py), and grasps that fail it come last whatever their score.
 Input problems raise PlanningError with the reason; degraded but usable inputs (NaN points dropped, a
 huge cloud subsampled, an unknown category) give a result whose `limitations` say so.
 """
@@ -12,9 +13,11 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Protocol
 
 import fpsample
 import numpy as np
@@ -30,7 +33,12 @@ from afforddex_core.intention.validation import CommandError, check_command
 from afforddex_core.model_files import load_model, shipped_dir
 from afforddex_core.types import DexGrasp
 
-Reachability = Callable[[np.ndarray], bool]  # world_from_palm (4, 4) -> reachable by the arm
+
+# What the ranking asks of the execution module (arm/reachability.py: ArmReachability): given the scene cloud, a
+# check of each grasp, (world_from_palm (4, 4), hand joints (16,)) -> a verdict with `note` ("" when the arm can
+# execute it, else why not) and `pregrasp_q` (the pre-shape to send with it).
+class Reachability(Protocol):
+    def scene(self, cloud: np.ndarray) -> Callable[[np.ndarray, np.ndarray], Any]: ...
 
 
 class Stopwatch:
@@ -84,6 +92,8 @@ class PlannedGrasp:
     max_penetration: float  # m, cloud points inside the hand
     affordance_contact: float  # mean affordance at the hand's contacts, 0..1
     reachable: bool | None = None  # None: not checked
+    execution_note: str = ""  # why the execution check failed ("" when it passed or did not run)
+    table_penetration: float = 0.0  # m, deepest hand sphere below the table top (0 without a table)
 
 
 @dataclass
@@ -263,10 +273,12 @@ class GraspPlanner:
         lap("rank")
         result.success = True
         result.message = f"{len(result.grasps)} grasps for '{instruction.sentence}'"
-        out_of_reach = sum(g.reachable is False for g in result.grasps)
-        if out_of_reach:
-            result.limitations.append(f"{out_of_reach} of {len(result.grasps)} grasps are out of the arm's reach "
-                                      "(ranked last)")
+        failed = [g.execution_note for g in result.grasps if g.reachable is False]
+        if failed:
+            kinds = Counter(_failure_kind(note) for note in failed)
+            result.limitations.append(
+                f"{len(failed)} of {len(result.grasps)} grasps cannot be executed by the arm (ranked last): "
+                + ", ".join(f"{n} {kind}" for kind, n in kinds.most_common()))
         return result
 
     def batch_sizes(self, count: int) -> list[int]:
@@ -298,6 +310,10 @@ class GraspPlanner:
         with torch.no_grad():
             pose = self.hand.forward(rotation, translation, joints)
             depth = torch.relu(-self.hand.signed_distance(pose, cloud)).amax(-1)
+            table_depth = torch.zeros_like(depth)
+            if cfg.optimize.table_z is not None:  # the cloud need not hold the table: the hand's spheres below it
+                _, _, spheres = self.hand.body_points(pose)
+                table_depth = torch.relu(cfg.optimize.table_z - (spheres[..., 2] - self.hand.sphere_radius)).amax(-1)
             contacts, _ = self.hand.contact_candidates(pose)
             d, nearest = torch.cdist(contacts, cloud[None].expand(len(contacts), -1, -1)).min(-1)
             touching = d < cfg.contact_distance
@@ -305,22 +321,25 @@ class GraspPlanner:
             contact = torch.where(touching.any(-1), values.sum(-1) / touching.sum(-1).clamp_min(1),
                                   torch.zeros_like(depth))
             n_links = [int(torch.unique(self.hand.contact_link[row]).numel()) for row in touching]
+        check = None if self.reachability is None else self.reachability.scene(cloud.cpu().double().numpy())
         out = []
         for i in range(len(rotation)):
             r, t, q = (rotation[i].cpu().double().numpy(), translation[i].cpu().double().numpy(),
                        joints[i].cpu().double().numpy())
             u, _, vt = np.linalg.svd(r)  # re-orthonormalise float32 round-off
             r = u @ vt
-            reachable = None
-            if self.reachability is not None:
+            reachable, note, pregrasp = None, "", 0.5 * q
+            if check is not None:
                 pose4 = np.eye(4)
                 pose4[:3, :3], pose4[:3, 3] = r, t
-                reachable = bool(self.reachability(pose4))
-            score = (float(contact[i]) - float(depth[i]) / cfg.penetration_scale
+                verdict = check(pose4, q)
+                reachable, note, pregrasp = not verdict.note, verdict.note, verdict.pregrasp_q
+            score = (float(contact[i]) - (float(depth[i]) + float(table_depth[i])) / cfg.penetration_scale
                      - (0.5 if n_links[i] < cfg.min_contact_links else 0.0) - (1.0 if reachable is False else 0.0))
             grasp = DexGrasp(self.hand.name, r, t, q, self.hand.joint_names)
-            out.append(PlannedGrasp(grasp, 0.5 * q, score, float(depth[i]), float(contact[i]), reachable))
-        return sorted(out, key=lambda g: (g.reachable is False, -g.score))  # out of reach: last, whatever the score
+            out.append(PlannedGrasp(grasp, pregrasp, score, float(depth[i]), float(contact[i]), reachable, note,
+                                    float(table_depth[i])))
+        return sorted(out, key=lambda g: (g.reachable is False, -g.score))  # not executable: last, whatever the score
 
     def category_notes(self, instruction: Instruction) -> list[str]:
         from afforddex_core.data.objects.catalog import category_names
@@ -333,3 +352,14 @@ class GraspPlanner:
         if self.trained_split != "close_set" and instruction.category in unseen_categories(self.trained_split):
             return [f"'{instruction.category}' was not seen in training ({self.trained_split}): open-set"]
         return []
+
+
+def _failure_kind(note: str) -> str:
+    """A short kind of an execution check's reason, for the result's limitations."""
+    if note.startswith("unreachable") or "reach" in note:
+        return "out of reach"
+    for other in ("table", "scene cloud"):
+        if f"hits the {other}" in note:
+            segment = note.split("collision in the ", 1)[-1].split(" segment", 1)[0]
+            return f"hit the {other} ({segment})"
+    return note.split(":", 1)[0]

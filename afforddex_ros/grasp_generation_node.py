@@ -27,6 +27,7 @@ from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
 from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY, ArmModel
+from afforddex_core.arm.collision import Table
 from afforddex_core.arm.reachability import ArmReachability
 from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError, PlanResult, Stopwatch
 from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
@@ -84,13 +85,18 @@ class GraspGenerationNode(Node):
             cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
         reach = None
         if declare(self, "check_reachability", True,
-                   "Rank grasps the arm cannot reach (IK of the grasp and pre-grasp poses) last"):
+                   "Rank grasps the arm cannot execute last (with check_motion: as grasp_dispatch would plan them "
+                   "from the home pose; without: IK of the grasp and pre-grasp poses)"):
             base = declare_pose(self, "base_pose", DEFAULT_BASE_XYZ_RPY,
                                 "Arm base in world_frame: x y z roll pitch yaw (as grasp_dispatch's)")
-            reach = ArmReachability(ArmModel(base=base),
-                                    declare(self, "approach_distance", 0.10,
-                                            "Pre-grasp back-off checked for reachability (m, as grasp_dispatch's)",
-                                            low=0.0, high=0.5))
+            reach = ArmReachability(
+                ArmModel(base=base),
+                declare(self, "approach_distance", 0.10,
+                        "Pre-grasp back-off checked for reachability (m, as grasp_dispatch's)", low=0.0, high=0.5),
+                motion=declare(self, "check_motion", True,
+                               "Plan each grasp's whole motion (approach from home, closing, squeeze, lift) against "
+                               "the table and the cloud, as grasp_dispatch does: about 0.1 s a grasp"),
+                table=Table(top_z=table_z))
         self.planner = GraspPlanner(afm or None, gfm or None, cfg, reachability=reach)
         self.lock = threading.Lock()
         self.latest: PointCloud2 | None = None

@@ -21,7 +21,8 @@ grasp_generation:
     compile: false  # true: torch.compile the GFM and the optimisation (~1 s less a request; ~1 min at start)
     use_table: true
     table_clearance: 0.003
-    check_reachability: true  # IK of each grasp and its pre-grasp (base_pose, approach_distance: robot.yaml)
+    check_reachability: true  # rank grasps the arm cannot execute last (base_pose, approach_distance: robot.yaml)
+    check_motion: true  # plan each grasp's motion from home as grasp_dispatch does (~0.1 s a grasp); false: IK only
     service_timeout_s: 30.0
     world_frame: world
     service_name: /afforddex/plan_grasp

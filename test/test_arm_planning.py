@@ -195,3 +195,37 @@ def test_reachability_of_a_grasp_and_its_pre_grasp():
     far[:3, 3] = (1.5, 0.0, 0.3)
     assert not reach(far)
     assert not ArmReachability(ARM, approach_distance=2.0, ik=IK)(ARM.palm_pose(q))
+
+
+def test_the_execution_check_plans_the_motion_and_opens_the_pre_shape_when_the_approach_hits():
+    """The planner's motion check repeats the dispatcher's verdicts: an executable grasp passes with the
+    half-closed pre-shape; a grasp in the table is refused with the segment and the table named; and where a
+    cloud blocks the half-closed hand at the pre-grasp but not an open one, a more open pre-shape passes."""
+    from afforddex_core.arm.grasp_plan import pregrasp_palm
+    from afforddex_core.arm.reachability import ArmReachability
+
+    palm = np.eye(4)
+    palm[:3, :3] = np.stack([[0, -1.0, 0], [0, 0, 1.0], [-1.0, 0, 0]], axis=1)
+    palm[:3, 3] = (-0.075, 0.035, 0.125)
+    hand_q = np.array([0, 0.6, 0.6, 0.6] * 3 + [1.2, 0.6, 0.6, 0.6])
+    reach = ArmReachability(ARM, ik=IK)
+    ok = reach.scene(None)(palm, hand_q)
+    assert ok.note == "" and np.allclose(ok.pregrasp_q, 0.5 * hand_q)
+    low = palm.copy()
+    low[2, 3] = 0.01  # the fingers reach under the table top
+    refused = reach.scene(None)(low, np.full(16, 0.3))
+    assert "hits the table" in refused.note and "segment" in refused.note
+
+    # points where the half-closed index fingertip is at the pre-grasp, clear of the open hand there
+    q_pre = IK.solve(pregrasp_palm(palm, reach.approach_distance), np.asarray(ARM.home)).q
+    tip = ARM.link_poses(q_pre, 0.5 * hand_q)["if_ds"][:3, 3]
+    blob = tip + np.random.default_rng(6).normal(0.0, 0.003, (30, 3))
+    world = CollisionWorld(ARM.description, Table(), cloud=blob)
+    assert world.check(ARM.link_poses(q_pre, 0.5 * hand_q)) is not None
+    assert world.check(ARM.link_poses(q_pre, 0.0 * hand_q)) is None
+    half_only = ArmReachability(ARM, ik=IK, pregrasp_fractions=(0.5,)).scene(blob)(palm, hand_q)
+    assert "at the pre-grasp pose" in half_only.note and "scene cloud" in half_only.note
+    opened = reach.scene(blob)(palm, hand_q)
+    assert opened.note == "" and np.max(opened.pregrasp_q / np.maximum(hand_q, 1e-9)) < 0.5
+    with pytest.raises(ValueError, match="pregrasp_fractions"):
+        ArmReachability(ARM, ik=IK, pregrasp_fractions=(1.5,)).scene(None)

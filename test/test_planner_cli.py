@@ -8,6 +8,7 @@ import sys
 import numpy as np
 import pytest
 
+from afforddex_core.arm.reachability import Verdict
 from afforddex_core.planner import GraspPlanner, PlanningError
 from afforddex_core.planner_benchmark import mug_cloud
 
@@ -68,11 +69,18 @@ def test_grasps_the_arm_cannot_reach_are_ranked_last_and_counted(planner):
     assert free.success and all(g.reachable is None for g in free.grasps)
     left = {round(float(g.grasp.translation[1]), 6) for g in free.grasps if g.grasp.translation[1] > 0}
     assert 0 < len(left) < 6
-    planner.reachability = lambda pose: pose[1, 3] <= 0  # "the arm reaches only the right half"
+    class RightHalf:  # "the arm reaches only the right half", with an open pre-shape
+        def scene(self, _cloud):
+            return lambda pose, q: Verdict("" if pose[1, 3] <= 0 else "unreachable: the left half", 0.0 * q)
+
+    planner.reachability = RightHalf()
     try:
         checked = planner.plan(cloud, command="use the mug by its handle", num_grasps=6)
     finally:
         planner.reachability = None
     verdicts = [g.reachable for g in checked.grasps]
     assert verdicts == sorted(verdicts, reverse=True), verdicts  # every True before every False
-    assert f"{len(left)} of 6 grasps are out of the arm's reach (ranked last)" in checked.limitations
+    assert (f"{len(left)} of 6 grasps cannot be executed by the arm (ranked last): {len(left)} out of reach"
+            in checked.limitations)
+    assert all(g.execution_note == ("" if g.reachable else "unreachable: the left half") for g in checked.grasps)
+    assert all(np.all(g.pregrasp_joints == 0.0) for g in checked.grasps)  # the execution check's pre-shape

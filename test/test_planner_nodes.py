@@ -68,7 +68,7 @@ def test_plan_grasp_from_a_command_and_a_cloud(probe, nodes):
     centre = np.array([[g.wrist_pose.position.x, g.wrist_pose.position.y] for g in res.grasps]).mean(0)
     assert np.linalg.norm(centre - [0.5, 0.0]) < 0.2, centre
     # 1.05 m from the arm's base (grasp_dispatch's default pose, x = -0.55 m): beyond the Gen3's 0.89 m reach
-    assert "4 of 4 grasps are out of the arm's reach" in res.message, res.message
+    assert "4 of 4 grasps cannot be executed by the arm (ranked last): 4 out of reach" in res.message, res.message
 
 
 def test_generate_affordance_service(probe, nodes):

@@ -165,6 +165,11 @@ class GraspPlanner:
         direct = [start, np.r_[q_pre, pre_hand]]
         if world is None:
             return direct
+        at_pre = world.first_collision(self.arm.link_poses_batch(direct[1][None]))
+        if at_pre is not None:  # every way there ends in it: refuse before any path's IK or checks
+            hit = at_pre[1]
+            raise PlanError(f"collision in the approach segment at the pre-grasp pose: link '{hit.link}' hits the "
+                            f"{hit.other}", "approach", hit.link)
         first_error: PlanError | None = None
         for rise in (0.0, 0.15, 0.3):
             if rise == 0.0:

@@ -1,15 +1,34 @@
-"""Can the arm put the palm at a grasp and at its pre-grasp? The planner's reachability check (its ranking
-puts grasps that fail it last), with the same IK and back-off as the grasp motion plan."""
+"""Can the arm execute a grasp? The planner's execution check (its ranking puts grasps that fail it last).
+
+For one scene cloud, `ArmReachability.scene` gives a check of each grasp (palm pose and hand joints) that returns
+a Verdict: "" when the arm can execute it, else why not, and the pre-shape to send with it. With `motion` (the
+default) the check plans the grasp's whole motion as grasp_dispatch does (from the arm's home pose with the hand
+open: approach, pre-grasp, closing, squeeze, lift) against the table and the cloud, for each pre-shape of
+`pregrasp_fractions` in turn while the approach is what fails (a more open hand passes the object more often:
+on the demo's 32 grasps 11 executable against 5 with the half-closed pre-shape alone); without, it only asks IK
+for the grasp and pre-grasp poses.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from afforddex_core.arm.arm_model import ArmModel
-from afforddex_core.arm.grasp_plan import pregrasp_palm
+from afforddex_core.arm.collision import CollisionWorld, Table
+from afforddex_core.arm.grasp_plan import GraspGoal, GraspPlanner, PlanError, PlanOptions, pregrasp_palm
 from afforddex_core.arm.ik import GraspIk
+
+
+@dataclass(frozen=True)
+class Verdict:
+    note: str  # "" when the arm can execute the grasp, else why not
+    pregrasp_q: np.ndarray  # (16,) the pre-shape it was checked with (for a failed grasp: the first tried)
+
+
+GraspCheck = Callable[[np.ndarray, np.ndarray], Verdict]  # (world_from_palm (4, 4), hand joints (16,)) -> verdict
 
 
 @dataclass
@@ -17,14 +36,46 @@ class ArmReachability:
     arm: ArmModel = field(default_factory=ArmModel)
     approach_distance: float = 0.10  # m: the pre-grasp backs the palm off along its +z (as PlanOptions)
     ik: GraspIk | None = None
+    motion: bool = True  # plan the whole motion against the table and the cloud, not only IK of two poses
+    table: Table | None = field(default_factory=Table)  # as grasp_dispatch's (None: no table)
+    # pre-shapes tried, each as a fraction of the way from the open hand (0) to the grasp joints (1)
+    pregrasp_fractions: tuple[float, ...] = (0.5, 0.25, 0.0)
 
     def __post_init__(self) -> None:
-        # a cheaper IK than the dispatcher's (8 seeds, 150 iterations): on the demo's 16 grasps the same verdicts
-        # in 0.53 s against 1.70 s; a grasp it wrongly misses is only ranked lower, never dropped
-        self.ik = self.ik or GraspIk(self.arm, max_iterations=80, seeds=4)
+        # a cheaper IK than the dispatcher's (8 seeds, 150 iterations) for the two poses alone: on the demo's 16
+        # grasps the same verdicts in 0.53 s against 1.70 s; a grasp it wrongly misses is only ranked lower. The
+        # motion check uses the dispatcher's, whose verdicts it repeats.
+        self.ik = self.ik or (GraspIk(self.arm) if self.motion else GraspIk(self.arm, max_iterations=80, seeds=4))
+        self._planner = GraspPlanner(self.arm, self.ik, PlanOptions(approach_distance=self.approach_distance))
 
     def __call__(self, world_from_palm: np.ndarray) -> bool:
         """True when IK reaches the pre-grasp pose from home and the grasp pose from there."""
         palm = np.asarray(world_from_palm, dtype=float)
         pre = self.ik.solve(pregrasp_palm(palm, self.approach_distance))
         return bool(pre.solved and self.ik.solve(palm, pre.q).solved)
+
+    def scene(self, cloud: np.ndarray | None) -> GraspCheck:
+        """The check of grasps in the scene of `cloud` (N, 3) world points."""
+        fractions = self.pregrasp_fractions
+        if not fractions or not all(0.0 <= f <= 1.0 for f in fractions):
+            raise ValueError(f"pregrasp_fractions must be values in [0, 1], got {fractions}")
+        if not self.motion:
+            return lambda palm, hand_q: Verdict("" if self(palm) else "out of the arm's reach",
+                                                fractions[0] * np.asarray(hand_q, dtype=float))
+        world = CollisionWorld(self.arm.description, self.table, cloud=cloud)
+        home, open_hand = np.asarray(self.arm.home, dtype=float), np.zeros(len(self.arm.hand))
+
+        def check(world_from_palm: np.ndarray, hand_q: np.ndarray) -> Verdict:
+            palm, grasp = np.asarray(world_from_palm, dtype=float), np.asarray(hand_q, dtype=float)
+            first: Verdict | None = None
+            for f in fractions:
+                try:
+                    self._planner.plan(GraspGoal(palm, grasp, f * grasp), home, open_hand, world)
+                    return Verdict("", f * grasp)
+                except PlanError as err:
+                    first = first or Verdict(str(err), f * grasp)
+                    if err.segment != "approach" or "collision" not in str(err):
+                        break  # another pre-shape changes only the approach's sweep
+            return first
+
+        return check
