@@ -362,4 +362,6 @@ def _failure_kind(note: str) -> str:
         if f"hits the {other}" in note:
             segment = note.split("collision in the ", 1)[-1].split(" segment", 1)[0]
             return f"hit the {other} ({segment})"
-    return note.split(":", 1)[0]
+    if "flips the arm configuration" in note:
+        return f"flip the arm's configuration ({note.split('the ', 1)[-1].split(' path', 1)[0]})"
+    return "other: " + note.split(":", 1)[0]

@@ -20,7 +20,7 @@ grasp_generation:
     optimize_iterations: 200
     compile: false  # true: torch.compile the GFM and the optimisation (~1 s less a request; ~1 min at start)
     use_table: true
-    table_clearance: 0.003
+    table_clearance: 0.008  # m the hand's spheres stay above the table top (covers the arm planner's larger hand geoms)
     check_reachability: true  # rank grasps the arm cannot execute last (base_pose, approach_distance: robot.yaml)
     check_motion: true  # plan each grasp's motion from home as grasp_dispatch does (~0.1 s a grasp); false: IK only
     service_timeout_s: 30.0

@@ -1,7 +1,7 @@
 """Affordance-guided grasp optimisation (AffordDexGrasp section 3.4, supplement B): a test-time refinement
 of GFM's coarse grasps that lowers penetration while keeping the intention (the affordance contacts).
 
-L = 100 L_aff-dist + 10 L_aff-finger + 100 L_pen + 10 L_spen + 100 L_joint (+ 100 L_table, ours)
+L = 100 L_aff-dist + 10 L_aff-finger + 100 L_pen + 10 L_spen + 100 L_joint (+ 1000 L_table, ours)
 
 L_aff-dist    sum over contact candidates p with d(p_coarse) < tau1 or d(p) < tau1 of d(p), where d is the
               distance to the nearest object point of affordance > tau2, divided by the number of
@@ -47,12 +47,17 @@ class OptimizeConfig:
     pen: float = 100.0
     spen: float = 10.0
     joint: float = 100.0
-    table: float = 100.0
+    # the table term outweighs the others: at 100 the contact and penetration terms pushed 10 of the demo cloud's
+    # 32 grasps to 1-25 mm under the table top (some deeper than the GFM had them), at 1000 none
+    table: float = 1000.0
     tau1: float = 0.02  # m: contact candidates within this of the affordance area are pulled onto it
     tau2: float = 0.5  # affordance value that makes a point part of the area
     tau3: float = 0.02  # m: fingertips within this of the area keep their place
     table_z: float | None = 0.0  # m; None: no table term
-    table_margin: float = 0.003  # m
+    # m: the spheres' bottom stays this far above the table, so that the arm planner's primitive collision geoms
+    # of the hand (grasp_dispatch's), which reach 6.8 mm lower than the spheres in the median (p90 9.5 mm) over
+    # random hand poses, clear it too: the demo cloud's grasps that the arm can execute rose from 13 to 21 of 32
+    table_margin: float = 0.008
     near_points: int = 160  # per grasp: the cloud points nearest the hand that the penetration term sees
     shape_candidates: int = 4  # hand shapes per point for its signed distance
     refresh_every: int = 25  # iterations between re-picking those points and shapes
