@@ -14,6 +14,7 @@ from afforddex_ros.cli_eval import eval_app
 from afforddex_ros.cli_plan import bench_app, plan
 from afforddex_ros.cli_train import ensemble_afm, train
 from afforddex_ros.cli_tune import calibrate_afm, calibrate_gfm, combine_tunings, tune_afm
+from afforddex_ros.demo_config import DemoConfig
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="AffordDex: language-guided dexterous grasping.")
 app.add_typer(eval_app, name="eval")
@@ -56,13 +57,14 @@ def launch(
 
 @app.command()
 def demo(
-    command: str = typer.Option(None, help='what the person asks (default: "pick up the mug by its handle")'),
-    out: Path = typer.Option(Path("demo_output"), help="each run writes a new folder here: PNGs, MCAP, report"),
-    grasps: int = typer.Option(32, min=1, max=256, help="grasps asked of PlanGrasp (most are refused by the arm's collision checks)"),
-    attempts: int = typer.Option(4, min=1, help="grasps executed at most until one lifts the mug"),
+    command: str = typer.Option(None, help=f'what the person asks (default: "{DemoConfig.command}")'),
+    out: Path = typer.Option(DemoConfig.out, help="each run writes a new folder here: PNGs, MCAP, report"),
+    grasps: int = typer.Option(DemoConfig.grasps, min=1, max=256,
+                               help="grasps asked of PlanGrasp (it ranks those the arm can execute first)"),
+    attempts: int = typer.Option(DemoConfig.attempts, min=1, help="grasps executed at most until one lifts the mug"),
     drivers_only: bool = typer.Option(False, "--drivers-only", help="only the mock drivers: one arm trajectory "
                                                                     "and one hand pose, then the tracking error"),
-    timeout: float = typer.Option(120.0, help="Seconds to wait for each step"),
+    timeout: float = typer.Option(DemoConfig.step_s, help="Seconds to wait for each step"),
     ros_env: bool = typer.Option(False, "--ros-env", help="Use the current ROS network settings instead of an "
                                                            "isolated localhost domain (can reach real robots!)"),
 ) -> None:
@@ -72,13 +74,12 @@ def demo(
         from afforddex_ros.demo import run_demo
 
         raise typer.Exit(run_demo(timeout=min(timeout, 30.0), isolate=not ros_env))
-    from afforddex_core.perception.demo_bag import DEMO_COMMAND
-    from afforddex_ros.grasp_demo import DemoConfig, run_grasp_demo
+    from afforddex_ros.grasp_demo import run_grasp_demo
 
     if command is not None and not command.strip():
         typer.echo("error: --command is empty", err=True)
         raise typer.Exit(2)
-    raise typer.Exit(run_grasp_demo(DemoConfig(command=command or DEMO_COMMAND, out=out, grasps=grasps,
+    raise typer.Exit(run_grasp_demo(DemoConfig(command=command or DemoConfig.command, out=out, grasps=grasps,
                                                attempts=attempts, step_s=timeout, isolate=not ros_env)))
 
 

@@ -39,7 +39,7 @@ from afforddex_core.hand.model import HandModel
 from afforddex_core.launch import Launcher, load_launch_file
 from afforddex_core.launch.description import LaunchDescription, NodeSpec
 from afforddex_core.perception.bags import Topics, read_messages
-from afforddex_core.perception.demo_bag import DEMO_COMMAND, make_demo_bag
+from afforddex_core.perception.demo_bag import make_demo_bag
 from afforddex_core.perception.ros_formats import pose_to_matrix
 from afforddex_core.render.plan_png import plan_png
 from afforddex_core.resources import share_path
@@ -47,6 +47,7 @@ from afforddex_core.viewer.plan_file import plan_from_hands, save_plan
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_msgs.srv import PlanGrasp
 from afforddex_ros.action_client import ThreadSafeActionClient
+from afforddex_ros.demo_config import DemoConfig
 from afforddex_ros.planner_msgs import affordance_from_cloud
 from afforddex_ros.recorder import TopicRecorder
 from afforddex_ros.ros_env import isolated_ros_env
@@ -57,17 +58,6 @@ REPLAYED = [Topics.depth, Topics.info, Topics.pose]  # the twin publishes the ar
 RECORDED = [*REPLAYED, "/afforddex/scene_cloud", "/afforddex/affordance", "/afforddex/grasp_markers",
             "/afforddex/instruction", "/afforddex/object_pose", "/joint_states", "/leap_hand/joint_states",
             "/joint_trajectory_controller/joint_trajectory", "/joint_trajectory_controller/status", "/cmd_leap"]
-
-
-@dataclass(frozen=True)
-class DemoConfig:
-    command: str = DEMO_COMMAND
-    out: Path = Path("demo_output")  # each run writes a new folder under it
-    grasps: int = 32  # asked of PlanGrasp: most are refused by the arm's collision checks, so ask for many
-    attempts: int = 4  # grasps executed at most (refused ones do not count)
-    startup_s: float = 180.0  # the suite's services and the twin's states must be up within this
-    step_s: float = 120.0  # the longest any one step (capture, plan, one execution) may take
-    isolate: bool = True  # an isolated localhost-only ROS domain
 
 
 @dataclass

@@ -8,12 +8,12 @@ import numpy as np
 
 from afforddex_core.perception.bags import FrameBagWriter
 from afforddex_core.perception.camera import Intrinsics
+from afforddex_core.perception.demo_command import DEMO_COMMAND
 from afforddex_core.perception.demo_scene import mug_scene
 from afforddex_core.perception.wrist_path import WristCamera, circle_views, solve_camera_pose
 from afforddex_core.robots.description import Pose
 from afforddex_core.robots.gen3 import GEN3_6DOF, GEN3_HOME
 
-DEMO_COMMAND = "pick up the mug by its handle"
 DEMO_BASE = Pose.from_rpy((-0.55, 0.0, 0.0), (0.0, 0.0, 0.0))  # world_from_base of the arm
 START = 1_800_000_000.0  # s, first stamp (fixed, so the bag's content is reproducible)
 JOINT_RATE = 20.0  # Hz
