@@ -312,8 +312,7 @@ class GraspPlanner:
             depth = torch.relu(-self.hand.signed_distance(pose, cloud)).amax(-1)
             table_depth = torch.zeros_like(depth)
             if cfg.optimize.table_z is not None:  # the cloud need not hold the table: the hand's spheres below it
-                _, _, spheres = self.hand.body_points(pose)
-                table_depth = torch.relu(cfg.optimize.table_z - (spheres[..., 2] - self.hand.sphere_radius)).amax(-1)
+                table_depth = self.hand.depth_below(pose, cfg.optimize.table_z)
             contacts, _ = self.hand.contact_candidates(pose)
             d, nearest = torch.cdist(contacts, cloud[None].expand(len(contacts), -1, -1)).min(-1)
             touching = d < cfg.contact_distance

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import typer
@@ -18,7 +19,8 @@ COMPILE_HELP = ("torch.compile the GFM's network and the optimisation's steps: a
 
 
 def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int, gfm_steps: int, seed: int,
-             table_z: float | None = 0.0, compiled: bool = False, gfm_temperature: float | None = None):
+             table_z: float | None = 0.0, compiled: bool = False, gfm_temperature: float | None = None,
+             reachability=None):
     import dataclasses
 
     from afforddex_core.planner import GraspPlanner, PlannerConfig
@@ -26,7 +28,24 @@ def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int
     cfg = PlannerConfig(afm_steps=afm_steps, gfm_steps=gfm_steps, seed=seed, compiled=compiled,
                         gfm_temperature=gfm_temperature)
     cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations, table_z=table_z))
-    return GraspPlanner(afm, gfm, cfg)
+    return GraspPlanner(afm, gfm, cfg, reachability=reachability)
+
+
+def _arm_check(base_pose: str, table_z: float | None):
+    """The grasp_generation node's execution check for an arm base at 'x,y,z,roll,pitch,yaw'; ValueError if bad."""
+    from afforddex_core.arm.arm_model import ArmModel
+    from afforddex_core.arm.collision import Table
+    from afforddex_core.arm.reachability import ArmReachability
+    from afforddex_core.geometry.rotations import xyz_rpy_to_matrix
+
+    try:
+        values = [float(v) for v in base_pose.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 6 or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"--base-pose must be six comma-separated numbers x,y,z,roll,pitch,yaw, got {base_pose!r}")
+    return ArmReachability(ArmModel(base=xyz_rpy_to_matrix(values)),
+                           table=None if table_z is None else Table(top_z=table_z))
 
 
 def plan(
@@ -45,6 +64,9 @@ def plan(
     compiled: bool = typer.Option(False, "--compile", help=COMPILE_HELP),
     gfm_temperature: float = typer.Option(None, min=0.0, help="the grasp flow's starting-noise scale (default: "
                                           "the checkpoint's; the shipped GFM's 0.5; 1: the training prior)"),
+    base_pose: str = typer.Option(None, help="the arm base in the cloud's frame, 'x,y,z,roll,pitch,yaw' (m, rad; the "
+                                  "demo's: -0.55,0,0,0,0,0): rank with the grasp_generation node's execution check, "
+                                  "each grasp's arm motion planned from home against the table and the cloud"),
 ) -> None:
     """Plan grasps for a command on a cloud; print them and draw a PNG."""
     from afforddex_core.perception.cloud_files import read_cloud
@@ -52,9 +74,10 @@ def plan(
     from afforddex_core.render.plan_png import plan_png
 
     try:
+        reach = None if base_pose is None else _arm_check(base_pose, None if no_table else table_top_z)
         points = read_cloud(cloud)
         planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z, compiled,
-                           gfm_temperature)
+                           gfm_temperature, reach)
         result = planner.plan(points, command=command, num_grasps=grasps)
     except (PlanningError, ValueError, FileNotFoundError) as err:
         typer.echo(f"error: {err}", err=True)
@@ -71,8 +94,9 @@ def plan(
     typer.echo(f"{'rank':>4} {'score':>7} {'pen mm':>7} {'aff':>5}  position (m)")
     for i, g in enumerate(result.grasps):
         x, y, z = g.grasp.translation
+        verdict = "" if g.reachable is None else ("  executable" if g.reachable else f"  not executable: {g.execution_note}")
         typer.echo(f"{i + 1:>4} {g.score:7.3f} {g.max_penetration * 1e3:7.2f} {g.affordance_contact:5.2f}  "
-                   f"({x:.3f}, {y:.3f}, {z:.3f})")
+                   f"({x:.3f}, {y:.3f}, {z:.3f}){verdict}")
     hands = [(g.grasp.rotation, g.grasp.translation, g.grasp.joints) for g in result.grasps]
     plan_png(png, result.points, result.affordance, hands, planner.hand, ins.sentence)
     typer.echo(f"wrote {png}")
@@ -87,7 +111,8 @@ def plan(
             "hand": g.grasp.hand, "rotation": g.grasp.rotation.tolist(), "translation": g.grasp.translation.tolist(),
             "joint_names": list(g.grasp.joint_names), "joint_positions": g.grasp.joints.tolist(),
             "pregrasp_joint_positions": g.pregrasp_joints.tolist(), "score": g.score,
-            "max_penetration": g.max_penetration, "affordance_contact": g.affordance_contact}
+            "max_penetration": g.max_penetration, "affordance_contact": g.affordance_contact,
+            "executable": g.reachable, "execution_note": g.execution_note}
             for g in result.grasps], indent=1))
         typer.echo(f"wrote {json_out}")
 
@@ -100,9 +125,14 @@ def bench_plan(
     iterations: int = typer.Option(200, min=0),
     afm: Path = typer.Option(None), gfm: Path = typer.Option(None),
     compiled: bool = typer.Option(False, "--compile", help=COMPILE_HELP + " (the warm-up call)"),
+    check_motion: bool = typer.Option(False, "--check-motion", help="rank with the grasp_generation node's execution "
+                                      "check (check_motion: each grasp's arm motion planned from home against the "
+                                      "table and the cloud), the arm's base 55 cm behind the mug as in the demo"),
 ) -> None:
     """Time the planner (in process, as the PlanGrasp service runs it) per stage: median and p90."""
-    from afforddex_core.planner_benchmark import run
+    from afforddex_core.planner_benchmark import arm_behind_the_mug, run
 
-    for line in run(_planner(afm, gfm, iterations, afm_steps, gfm_steps, 0, compiled=compiled), calls, grasps, points):
+    reach = arm_behind_the_mug() if check_motion else None
+    for line in run(_planner(afm, gfm, iterations, afm_steps, gfm_steps, 0, compiled=compiled, reachability=reach),
+                    calls, grasps, points):
         typer.echo(line)

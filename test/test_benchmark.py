@@ -123,6 +123,9 @@ def test_eval_models_scores_raw_and_optimised_grasps_reproducibly(scenes):
     assert 0.0 < m["opt_moved_chamfer_cm"] < 3.0 and 0.0 < m["opt_gt_chamfer_cm"] < 20.0, m
     for stage in ("raw", "opt"):
         assert 0.0 <= m[f"{stage}_sim_paper_pct"] <= 100.0 and m[f"{stage}_q1"] >= 0.0
+        assert 0.0 <= m[f"{stage}_under_table_pct"] <= 100.0
+    assert m["opt_under_table_pct"] <= m["raw_under_table_pct"], m  # the optimisation's table term
+    assert r["optimize"]["iterations"] == 40 and r["optimize"]["table_z"] == 0.0
     assert "| affordance | GFM + optimisation |" in table(r)
     for by in (r["point_iou_by_category"], r["point_iou_by_part"]):  # either breakdown makes up the whole
         assert sum(c["maps"] for c in by.values()) == r["affordance_items"]

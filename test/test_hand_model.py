@@ -80,6 +80,17 @@ def test_fingertips_follow_root_rotation_and_translation(hand):
     assert torch.allclose(moved, base @ rot.T + t, atol=1e-12)
 
 
+def test_depth_below_a_plane_is_how_far_the_lowest_sphere_reaches_under_it(hand):
+    q = hand.named_pose("pregrasp")
+    centres, radius = hand.penetration_spheres(posed(hand, q))
+    lowest = float((centres[..., 2] - radius).min())
+    for lift in (0.0, 0.004, 0.02):
+        pose = hand.forward(torch.eye(3, dtype=F64)[None], torch.tensor([[0.0, 0.0, lift]], dtype=F64), q)
+        for depth in (0.0, 0.003, 0.01):
+            assert hand.depth_below(pose, lowest + lift + depth).item() == pytest.approx(depth, abs=1e-12)
+        assert hand.depth_below(pose, lowest + lift - 0.01).item() == 0.0  # above the plane: no depth
+
+
 def test_joint_limit_penalty(hand):
     q = hand.named_pose("open")
     assert hand.joint_limit_penalty(q).item() == 0.0

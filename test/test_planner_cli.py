@@ -33,14 +33,19 @@ def test_plan_refuses_bad_files_clearly(tmp_path):
     done = subprocess.run([*CLI, "plan", "--cloud", str(bad), "--command", "lift the mug"], capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 2 and "N x 3" in done.stderr
+    np.save(bad, mug_cloud(1024, 0))
+    done = subprocess.run([*CLI, "plan", "--cloud", str(bad), "--command", "lift the mug", "--base-pose", "0,0,0"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and "--base-pose must be six" in done.stderr
 
 
 def test_bench_plan_prints_stage_figures():
-    done = subprocess.run([*CLI, "bench", "plan", "--calls", "2", "--grasps", "2", "--iterations", "5"],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run([*CLI, "bench", "plan", "--calls", "2", "--grasps", "2", "--iterations", "5",
+                           "--check-motion"], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
-    for stage in ("intention", "afm", "gfm", "optimize", "total"):
+    for stage in ("intention", "afm", "gfm", "optimize", "rank", "total"):
         assert stage in done.stdout
+    assert "execution check in the ranking:" in done.stdout and "of 2 grasps executable" in done.stdout
 
 
 @pytest.fixture(scope="module")

@@ -60,18 +60,16 @@ def _bounding_radius(g: Geom) -> float:
     return float(radius + half) if g.kind == "capsule" else float(np.hypot(radius, half))
 
 
-def _lowest_z(g: Geom, m: np.ndarray) -> np.ndarray:
-    """(K,) lowest world z of the geom at world transforms m (K, 4, 4)."""
-    r, z = m[:, 2, :3], m[:, 2, 3]  # each pose's world-z row of the rotation, and its height
+def _lowest_point_terms(g: Geom) -> tuple[np.ndarray, float, bool]:
+    """(half extents along the geom's own axes, radius, whether the radius lies across its z axis, as a
+    cylinder's does): its lowest world z at pose m is m_z - |R_z| . extents - radius * (sqrt(1 - R_zz^2) if across
+    else 1), with R_z the world-z row of m's rotation."""
     if g.kind == "box":
-        return z - np.abs(r) @ np.asarray(g.size)
+        return np.asarray(g.size, dtype=float), 0.0, False
     if g.kind == "sphere":
-        return z - g.size[0]
+        return np.zeros(3), float(g.size[0]), False
     radius, half = g.size
-    axis_z = np.abs(r[:, 2])  # the geom's own z axis, along which capsules and cylinders run, seen in world z
-    if g.kind == "capsule":
-        return z - half * axis_z - radius
-    return z - half * axis_z - radius * np.sqrt(np.clip(1.0 - axis_z**2, 0.0, 1.0))
+    return np.array([0.0, 0.0, half]), float(radius), g.kind == "cylinder"
 
 
 @dataclass
@@ -87,6 +85,15 @@ class CollisionWorld:
     def __post_init__(self) -> None:
         self._links = [(link.name, [(g, fcl.CollisionObject(_fcl_geometry(g))) for g in link.geoms])
                        for link in self.robot.links if link.geoms]
+        # every geom in check's order, with what first_collision's bounds need
+        self._geoms = [(name, g, obj) for name, geoms in self._links for g, obj in geoms]
+        self._offsets = np.stack([g.pose.matrix for _, g, _ in self._geoms])  # (G, 4, 4) in the link's frame
+        terms = [_lowest_point_terms(g) for _, g, _ in self._geoms]
+        self._extents = np.stack([t[0] for t in terms])
+        self._radii = np.array([t[1] for t in terms])
+        self._across = np.array([t[2] for t in terms])
+        self._on_table = np.array([name not in TABLE_EXEMPT for name, _, _ in self._geoms])
+        self._reach = np.array([_bounding_radius(g) for _, g, _ in self._geoms]) + 0.5 * np.sqrt(3.0) * self.voxel + _SLACK
         self._table = None
         if self.table is not None:
             t = self.table
@@ -112,30 +119,25 @@ class CollisionWorld:
                         ) -> tuple[int, Collision] | None:
         """(index, collision) of the first of K configurations in collision, given every link's world poses
         (K, 4, 4), or None: the same verdict as `check` on each configuration in turn."""
-        k = len(next(iter(poses.values())))
-        # candidates[configuration, geom]: pairs the bounds cannot rule out, in `check`'s order (table, cloud)
-        table_cells, cloud_cells, order = [], [], []
-        for name, geoms in self._links:
-            for g, obj in geoms:
-                m = poses[name] @ g.pose.matrix
-                order.append((name, g, obj, m))
-                near_table = np.zeros(k, dtype=bool)
-                if self._table is not None and name not in TABLE_EXEMPT:
-                    near_table = _lowest_z(g, m) <= self.table.top_z + self.clearance + _SLACK
-                table_cells.append(near_table)
-                near_cloud = np.zeros(k, dtype=bool)
-                if self._voxel_centres is not None and name not in cloud_exempt:
-                    reach = _bounding_radius(g) + 0.5 * np.sqrt(3.0) * self.voxel + _SLACK
-                    distance, _ = self._voxel_centres.query(m[:, :3, 3], distance_upper_bound=reach)
-                    near_cloud = np.isfinite(distance)
-                cloud_cells.append(near_cloud)
-        table_hits, cloud_hits = np.stack(table_cells, axis=1), np.stack(cloud_cells, axis=1)
+        m = np.stack([poses[name] for name, _, _ in self._geoms], axis=1) @ self._offsets  # (K, G, 4, 4)
+        # candidates[configuration, geom]: pairs the bounds cannot rule out
+        table_hits = np.zeros(m.shape[:2], dtype=bool)
+        if self._table is not None:
+            up = m[..., 2, :3]  # each geom's world-z row of its rotation
+            across = np.where(self._across, np.sqrt(np.clip(1.0 - up[..., 2] ** 2, 0.0, 1.0)), 1.0)
+            lowest = m[..., 2, 3] - np.einsum("kgi,gi->kg", np.abs(up), self._extents) - self._radii * across
+            table_hits = self._on_table & (lowest <= self.table.top_z + self.clearance + _SLACK)
+        cloud_hits = np.zeros(m.shape[:2], dtype=bool)
+        if self._voxel_centres is not None:
+            distance, _ = self._voxel_centres.query(m[..., :3, 3].reshape(-1, 3),
+                                                    distance_upper_bound=float(self._reach.max()))
+            exempt = np.array([name in cloud_exempt for name, _, _ in self._geoms])
+            cloud_hits = ~exempt & (distance.reshape(m.shape[:2]) <= self._reach)
         request = fcl.CollisionRequest()
         for i in np.flatnonzero(table_hits.any(axis=1) | cloud_hits.any(axis=1)):
-            for j, (name, _g, obj, m) in enumerate(order):
-                if not (table_hits[i, j] or cloud_hits[i, j]):
-                    continue
-                obj.setTransform(fcl.Transform(m[i, :3, :3], m[i, :3, 3]))
+            for j in np.flatnonzero(table_hits[i] | cloud_hits[i]):  # in check's order: geoms, then table, cloud
+                name, _, obj = self._geoms[j]
+                obj.setTransform(fcl.Transform(m[i, j, :3, :3], m[i, j, :3, 3]))
                 if table_hits[i, j] and fcl.collide(obj, self._table, request, fcl.CollisionResult()):
                     return int(i), Collision(name, "table")
                 if cloud_hits[i, j]:

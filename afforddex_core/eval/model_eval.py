@@ -6,7 +6,8 @@ one sentence per group. Grasps: for each evaluated scene, the group of its first
 pipeline's own AFM affordance conditions GFM; `grasps` samples per group, raw and after the
 affordance-guided optimisation; max penetration (object surface samples), simulation success (both
 criteria), Q1 (eval/force_closure.py), the hand chamfer to the nearest ground-truth grasp (all four per
-grasp by benchmark/scene.score), the diversity of the group's samples and the hand chamfer moved by the
+grasp by benchmark/scene.score), the share of grasps whose hand reaches more than 1 mm under the table top (the
+scenes' z = 0; the simulation has no table, so it can count such grasps as held), the diversity of the group's samples and the hand chamfer moved by the
 optimisation. Objects are taken in name order, every
 `stride`-th from the `offset`-th, so that runs are reproducible and sized to fit.
 """
@@ -36,6 +37,9 @@ from afforddex_core.model_files import load_model
 from afforddex_core.text import get_text_encoder
 from afforddex_core.training.data import split_objects
 
+SCENE_TABLE_Z = 0.0  # m: the dataset's scenes stand their object on a table top at z = 0
+UNDER_TABLE_M = 0.001  # a hand deeper than this under the table top counts as under it
+
 
 @dataclass
 class EvalConfig:
@@ -60,9 +64,9 @@ class EvalConfig:
 class MethodResult:
     name: str
     raw: dict[str, list] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "q1": [], "cd": [],
-                                                          "div": []})
+                                                          "div": [], "table": []})
     opt: dict[str, list] = field(default_factory=lambda: {"pen": [], "all6": [], "paper": [], "q1": [], "cd": [],
-                                                          "div": [], "moved": []})
+                                                          "div": [], "table": [], "moved": []})
 
     def add(self, stage: str, o: Outcomes) -> None:
         d = getattr(self, stage)
@@ -83,6 +87,8 @@ class MethodResult:
             out[f"{stage}_sim_all6_pct"] = float(100 * np.mean(d["all6"])) if d["all6"] else float("nan")
             out[f"{stage}_q1"] = float(np.mean(d["q1"])) if d["q1"] else float("nan")
             out[f"{stage}_gt_chamfer_cm"] = float(100 * np.mean(d["cd"])) if d["cd"] else float("nan")
+            out[f"{stage}_under_table_pct"] = (float(100 * np.mean(np.asarray(d["table"]) > UNDER_TABLE_M))
+                                               if d["table"] else float("nan"))
             for key, attr in (("dt_cm", "translation_cm"), ("dr_deg", "rotation_deg"), ("dq_deg", "joints_deg")):
                 out[f"{stage}_{key}"] = float(np.mean([getattr(v, attr) for v in d["div"]])) if d["div"] else float("nan")
         if self.opt["moved"]:
@@ -174,6 +180,9 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
             opt = (refined.rotation, refined.translation, refined.joints)
             for stage, grasps in (("raw", (r, t, q)), ("opt", opt)):
                 results[name].add(stage, score(case, grasps, dense, light))
+                with torch.no_grad():
+                    getattr(results[name], stage)["table"] += light.depth_below(light.forward(*grasps),
+                                                                                SCENE_TABLE_Z).tolist()
                 if features is not None:
                     features.add(f"{name}/{stage}", entries[g], *grasps, pts[0])
             with torch.no_grad():
@@ -191,7 +200,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
             "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
             "point_iou_by_category": iou_by_key([c for c, _ in map_groups], ious, part_ious),
             "point_iou_by_part": iou_by_key([f"{c}/{p}" for c, p in map_groups], ious, part_ious),
-            "config": dataclasses.asdict(cfg), "methods": {n: r.summary() for n, r in results.items()},
+            "config": dataclasses.asdict(cfg), "optimize": dataclasses.asdict(ocfg), "methods": {n: r.summary() for n, r in results.items()},
             "feature_metrics": {} if features is None else features.summary(cfg.seed)}
 
 
@@ -230,8 +239,8 @@ def table(result: dict) -> str:
              "", *[f"{t}\n" for t in (breakdown_table(result, "category"), breakdown_table(result, "part")) if t],
              "| method | stage | median max-pen (mm) | mean max-pen (mm) | sim success, paper (%) | "
              "sim success, all six (%) | Q1 | CD to the nearest ground truth (cm) | dt (cm) | dr (deg) | dq (deg) | "
-             "hand moved by optimisation (cm) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "hand moved by optimisation (cm) | hand under the table top (%) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, m in result["methods"].items():
         for stage in ("raw", "opt"):
             moved = f"{m['opt_moved_chamfer_cm']:.2f}" if stage == "opt" and "opt_moved_chamfer_cm" in m else ""
@@ -241,7 +250,7 @@ def table(result: dict) -> str:
                          f"{m.get(f'{stage}_q1', float('nan')):.4f} | {m.get(f'{stage}_gt_chamfer_cm', float('nan')):.2f} | "
                          f"{m.get(f'{stage}_dt_cm', float('nan')):.2f} | "
                          f"{m.get(f'{stage}_dr_deg', float('nan')):.2f} | {m.get(f'{stage}_dq_deg', float('nan')):.2f} | "
-                         f"{moved} |")
+                         f"{moved} | {m.get(f'{stage}_under_table_pct', float('nan')):.1f} |")
     fm = result.get("feature_metrics") or {}
     if fm:
         lines += ["", "In the evaluator's feature space (FID against the ground-truth grasps; R-precision in pools of 32):",

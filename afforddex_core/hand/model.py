@@ -294,6 +294,12 @@ class HandModel:
     def penetration_spheres(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor]:
         return self._apply(pose.links, self.sphere_link, self.sphere_local), self.sphere_radius
 
+    def depth_below(self, pose: HandPose, z: float) -> torch.Tensor:
+        """(B,) how far the lowest collision sphere reaches below the plane at height z (0 when above it): the
+        hand's depth under a table top."""
+        centres, radius = self.penetration_spheres(pose)
+        return torch.relu(z - (centres[..., 2] - radius)).amax(-1)
+
     def body_points(self, pose: HandPose) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(contact candidates (B, K, 3), fingertips (B, F, 3), sphere centres (B, S, 3)) by one gather: what
         the grasp optimisation reads at every step."""
