@@ -129,10 +129,13 @@ class CollisionWorld:
             table_hits = self._on_table & (lowest <= self.table.top_z + self.clearance + _SLACK)
         cloud_hits = np.zeros(m.shape[:2], dtype=bool)
         if self._voxel_centres is not None:
-            distance, _ = self._voxel_centres.query(m[..., :3, 3].reshape(-1, 3),
-                                                    distance_upper_bound=float(self._reach.max()))
+            centres = m[..., :3, 3]
+            lo, hi = self._voxel_centres.mins, self._voxel_centres.maxes
+            box_gap = np.linalg.norm(np.maximum(np.maximum(lo - centres, centres - hi), 0.0), axis=-1)
             exempt = np.array([name in cloud_exempt for name, _, _ in self._geoms])
-            cloud_hits = ~exempt & (distance.reshape(m.shape[:2]) <= self._reach)
+            near_box = ~exempt & (box_gap <= self._reach)  # the k-d tree only for geoms near the cloud's box
+            distance, _ = self._voxel_centres.query(centres[near_box], distance_upper_bound=float(self._reach.max()))
+            cloud_hits[near_box] = distance <= np.broadcast_to(self._reach, near_box.shape)[near_box]
         request = fcl.CollisionRequest()
         for i in np.flatnonzero(table_hits.any(axis=1) | cloud_hits.any(axis=1)):
             for j in np.flatnonzero(table_hits[i] | cloud_hits[i]):  # in check's order: geoms, then table, cloud
