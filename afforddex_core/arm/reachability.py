@@ -19,7 +19,27 @@ import numpy as np
 from afforddex_core.arm.arm_model import ArmModel
 from afforddex_core.arm.collision import CollisionWorld, Table
 from afforddex_core.arm.grasp_plan import GraspGoal, GraspPlanner, PlanError, PlanOptions, pregrasp_palm
-from afforddex_core.arm.ik import GraspIk
+from afforddex_core.arm.ik import GraspIk, IkResult
+
+
+class _RememberingIk:
+    """An IK that answers a pose it was asked before (from the same state) with the same result: the pre-shapes
+    a grasp's check tries share every arm pose (the hand's joints do not move the arm), and a pose IK cannot reach
+    costs every seed each time."""
+
+    def __init__(self, ik: GraspIk) -> None:
+        self.ik, self.arm = ik, ik.arm
+        self._answers: dict[tuple[bytes, bytes], IkResult] = {}
+
+    def forget(self) -> None:
+        self._answers.clear()
+
+    def solve(self, world_from_palm: np.ndarray, q_current: np.ndarray | None = None) -> IkResult:
+        key = (np.asarray(world_from_palm, dtype=float).tobytes(),
+               b"" if q_current is None else np.asarray(q_current, dtype=float).tobytes())
+        if key not in self._answers:
+            self._answers[key] = self.ik.solve(world_from_palm, q_current)
+        return self._answers[key]
 
 
 @dataclass(frozen=True)
@@ -46,7 +66,8 @@ class ArmReachability:
         # grasps the same verdicts in 0.53 s against 1.70 s; a grasp it wrongly misses is only ranked lower. The
         # motion check uses the dispatcher's, whose verdicts it repeats.
         self.ik = self.ik or (GraspIk(self.arm) if self.motion else GraspIk(self.arm, max_iterations=80, seeds=4))
-        self._planner = GraspPlanner(self.arm, self.ik, PlanOptions(approach_distance=self.approach_distance))
+        self._remembering = _RememberingIk(self.ik)
+        self._planner = GraspPlanner(self.arm, self._remembering, PlanOptions(approach_distance=self.approach_distance))
 
     def __call__(self, world_from_palm: np.ndarray) -> bool:
         """True when IK reaches the pre-grasp pose from home and the grasp pose from there."""
@@ -67,6 +88,7 @@ class ArmReachability:
 
         def check(world_from_palm: np.ndarray, hand_q: np.ndarray) -> Verdict:
             palm, grasp = np.asarray(world_from_palm, dtype=float), np.asarray(hand_q, dtype=float)
+            self._remembering.forget()  # one grasp's poses at a time
             first: Verdict | None = None
             for f in fractions:
                 try:
