@@ -34,13 +34,11 @@ from afforddex_core.model_files import load_model, shipped_dir
 from afforddex_core.types import DexGrasp
 
 
-# What the ranking asks of the execution module (arm/reachability.py: ArmReachability): given the scene cloud and
-# the robot's measured state (arm joints, hand joints; None: its home), a check of each grasp, (world_from_palm
-# (4, 4), hand joints (16,)) -> a verdict with `note` ("" when the arm can execute it, else why not) and
-# `pregrasp_q` (the pre-shape to send with it).
+# What the ranking asks of the execution module (arm/reachability.py: ArmReachability): given the scene cloud, a
+# check of each grasp, (world_from_palm (4, 4), hand joints (16,)) -> a verdict with `note` ("" when the arm can
+# execute it, else why not) and `pregrasp_q` (the pre-shape to send with it).
 class Reachability(Protocol):
-    def scene(self, cloud: np.ndarray, start: tuple[np.ndarray, np.ndarray] | None = None
-              ) -> Callable[[np.ndarray, np.ndarray], Any]: ...
+    def scene(self, cloud: np.ndarray) -> Callable[[np.ndarray, np.ndarray], Any]: ...
 
 
 class Stopwatch:
@@ -229,8 +227,7 @@ class GraspPlanner:
 
     # ----- the facade -----
     def plan(self, cloud: np.ndarray, instruction: Instruction | None = None, command: str | None = None,
-             num_grasps: int = 0, world_from_camera: np.ndarray | None = None, image=None,
-             robot_state: tuple[np.ndarray, np.ndarray] | None = None) -> PlanResult:
+             num_grasps: int = 0, world_from_camera: np.ndarray | None = None, image=None) -> PlanResult:
         watch = Stopwatch()
         lap = watch.lap
         count = num_grasps or self.config.num_grasps
@@ -245,13 +242,11 @@ class GraspPlanner:
             affordance = self.affordance(points, instruction)
         lap("afm")
         result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limitations)
-        return self.grasps_for(result, count, watch, robot_state)
+        return self.grasps_for(result, count, watch)
 
-    def grasps_for(self, result: PlanResult, count: int, watch: Stopwatch | None = None,
-                   robot_state: tuple[np.ndarray, np.ndarray] | None = None) -> PlanResult:
+    def grasps_for(self, result: PlanResult, count: int, watch: Stopwatch | None = None) -> PlanResult:
         """GFM, optimisation and ranking on a result that holds the cloud, its affordance and the instruction
-        (from plan(), or from the affordance service); fills result.grasps, success, message, timings. The
-        execution check plans from `robot_state` (measured arm and hand joints; None: the robot's home)."""
+        (from plan(), or from the affordance service); fills result.grasps, success, message, timings."""
         watch = watch or Stopwatch(result.timings)
         lap = watch.lap
 
@@ -274,7 +269,7 @@ class GraspPlanner:
         lap("optimize")
         rotation, translation, joints = (torch.cat([getattr(r, name) for r in refined])[:count]
                                          for name in ("rotation", "translation", "joints"))
-        result.grasps = self._rank(rotation, translation, joints, cloud_t, aff_t, robot_state)
+        result.grasps = self._rank(rotation, translation, joints, cloud_t, aff_t)
         lap("rank")
         result.success = True
         result.message = f"{len(result.grasps)} grasps for '{instruction.sentence}'"
@@ -310,8 +305,7 @@ class GraspPlanner:
             out.append(self.coder.decode(x, origin))
         return out
 
-    def _rank(self, rotation, translation, joints, cloud, affordance,
-              robot_state: tuple[np.ndarray, np.ndarray] | None = None) -> list[PlannedGrasp]:
+    def _rank(self, rotation, translation, joints, cloud, affordance) -> list[PlannedGrasp]:
         cfg = self.config
         with torch.no_grad():
             pose = self.hand.forward(rotation, translation, joints)
@@ -326,8 +320,7 @@ class GraspPlanner:
             contact = torch.where(touching.any(-1), values.sum(-1) / touching.sum(-1).clamp_min(1),
                                   torch.zeros_like(depth))
             n_links = [int(torch.unique(self.hand.contact_link[row]).numel()) for row in touching]
-        check = (None if self.reachability is None else
-                 self.reachability.scene(cloud.cpu().double().numpy(), robot_state))
+        check = None if self.reachability is None else self.reachability.scene(cloud.cpu().double().numpy())
         out = []
         for i in range(len(rotation)):
             r, t, q = (rotation[i].cpu().double().numpy(), translation[i].cpu().double().numpy(),

@@ -23,7 +23,7 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState, PointCloud2
+from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
 from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY, ArmModel
@@ -41,7 +41,6 @@ from afforddex_ros.planner_msgs import (
     grasp_markers,
     grasp_to_msg,
 )
-from afforddex_ros.robot_state import LatestRobotState
 from afforddex_ros.service_call import call_with_resend
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -84,11 +83,10 @@ class GraspGenerationNode(Node):
                            "a request for another grasp count runs in batches of num_grasps, without compiling")
         cfg = dataclasses.replace(cfg, compiled=compiled, optimize=dataclasses.replace(
             cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
-        reach, self.robot_state = None, None
+        reach = None
         if declare(self, "check_reachability", True,
                    "Rank grasps the arm cannot execute last (with check_motion: as grasp_dispatch would plan them "
-                   "from the measured joint states, or home when none are recent; without: IK of the grasp and "
-                   "pre-grasp poses)"):
+                   "from the home pose; without: IK of the grasp and pre-grasp poses)"):
             base = declare_pose(self, "base_pose", DEFAULT_BASE_XYZ_RPY,
                                 "Arm base in world_frame: x y z roll pitch yaw (as grasp_dispatch's)")
             reach = ArmReachability(
@@ -96,28 +94,14 @@ class GraspGenerationNode(Node):
                 declare(self, "approach_distance", 0.10,
                         "Pre-grasp back-off checked for reachability (m, as grasp_dispatch's)", low=0.0, high=0.5),
                 motion=declare(self, "check_motion", True,
-                               "Plan each grasp's whole motion (approach from the measured state, closing, squeeze, "
-                               "lift) against the table and the cloud, as grasp_dispatch does: about 0.1 s a grasp"),
+                               "Plan each grasp's whole motion (approach from home, closing, squeeze, lift) against "
+                               "the table and the cloud, as grasp_dispatch does: about 0.1 s a grasp"),
                 table=Table(top_z=table_z))
-            self.robot_state = LatestRobotState(
-                reach.arm.arm.names, reach.arm.hand.names,
-                declare(self, "state_max_age_s", 1.0, "Joint states older than this are not used: the check then "
-                        "plans from the home pose (s)", low=0.0, high=60.0))
-            self._state_topics = (
-                declare(self, "arm_state_topic", "/joint_states",
-                        "Gen3 JointState the execution check plans from (as grasp_dispatch's)"),
-                declare(self, "hand_state_topic", "/leap_hand/joint_states",
-                        "LEAP JointState, model convention, the execution check plans from (as grasp_dispatch's)"))
         self.planner = GraspPlanner(afm or None, gfm or None, cfg, reachability=reach)
         self.lock = threading.Lock()
         self.latest: PointCloud2 | None = None
         group = ReentrantCallbackGroup()
         self.create_subscription(PointCloud2, cloud_topic, self._on_cloud, LATCHED, callback_group=group)
-        if self.robot_state is not None:
-            self.create_subscription(JointState, self._state_topics[0], self.robot_state.on_arm, 10,
-                                     callback_group=group)
-            self.create_subscription(JointState, self._state_topics[1], self.robot_state.on_hand, 10,
-                                     callback_group=group)
         # the clients live on a helper node spun by its own thread (see the module docstring)
         self.client_node = rclpy.create_node(f"{self.get_name()}_clients", namespace=self.get_namespace(),
                                              context=self.context)
@@ -231,8 +215,7 @@ class GraspGenerationNode(Node):
                 points, affordance = affordance_from_cloud(reply.affordance)
             lap("afm")
             result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limits)
-            state = None if self.robot_state is None else self.robot_state.get()
-            return self.planner.grasps_for(result, count, watch, state), notes
+            return self.planner.grasps_for(result, count, watch), notes
 
 
 def main(args: list[str] | None = None) -> int:

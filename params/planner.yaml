@@ -22,10 +22,7 @@ grasp_generation:
     use_table: true
     table_clearance: 0.008  # m the hand's spheres stay above the table top (covers the arm planner's larger hand geoms)
     check_reachability: true  # rank grasps the arm cannot execute last (base_pose, approach_distance: robot.yaml)
-    check_motion: true  # plan each grasp's motion as grasp_dispatch does (~0.1 s a grasp); false: IK only
-    arm_state_topic: /joint_states  # the check plans from the measured joints (home when none are recent)
-    hand_state_topic: /leap_hand/joint_states
-    state_max_age_s: 1.0
+    check_motion: true  # plan each grasp's motion from home as grasp_dispatch does (~0.1 s a grasp); false: IK only
     service_timeout_s: 30.0
     world_frame: world
     service_name: /afforddex/plan_grasp

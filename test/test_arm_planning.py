@@ -229,9 +229,3 @@ def test_the_execution_check_plans_the_motion_and_opens_the_pre_shape_when_the_a
     assert opened.note == "" and np.max(opened.pregrasp_q / np.maximum(hand_q, 1e-9)) < 0.5
     with pytest.raises(ValueError, match="pregrasp_fractions"):
         ArmReachability(ARM, ik=IK, pregrasp_fractions=(1.5,)).scene(None)
-    # a measured start is where the check plans from (as the dispatcher does): here one far past a joint limit
-    j = HAND.names.index("rf_mcp")
-    start_hand = np.zeros(16)
-    start_hand[j] = HAND.lower[j] - 0.3
-    from_there = reach.scene(None, (np.asarray(ARM.home), start_hand))(palm, hand_q)
-    assert "measured hand state is past its joint limits" in from_there.note

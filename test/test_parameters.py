@@ -22,7 +22,7 @@ RANGED = {
     "grasp_dispatch": {"rate_hz", "velocity_scale", "tracking_tolerance", "silence_timeout_s", "approach_distance"},
     "affordance": {"afm_steps", "points"},
     "grasp_generation": {"afm_steps", "gfm_steps", "gfm_temperature", "num_grasps", "optimize_iterations", "service_timeout_s",
-                         "table_top_z", "table_clearance", "approach_distance", "state_max_age_s"},
+                         "table_top_z", "table_clearance", "approach_distance"},
 }
 SHIPPED = {"intention": "intention.yaml", "sim_world": "twin.yaml", "grasp_dispatch": "grasp_dispatch.yaml",
            "affordance": "planner.yaml", "grasp_generation": "planner.yaml"}

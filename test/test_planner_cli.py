@@ -75,7 +75,7 @@ def test_grasps_the_arm_cannot_reach_are_ranked_last_and_counted(planner):
     left = {round(float(g.grasp.translation[1]), 6) for g in free.grasps if g.grasp.translation[1] > 0}
     assert 0 < len(left) < 6
     class RightHalf:  # "the arm reaches only the right half", with an open pre-shape
-        def scene(self, _cloud, _start=None):
+        def scene(self, _cloud):
             return lambda pose, q: Verdict("" if pose[1, 3] <= 0 else "unreachable: the left half", 0.0 * q)
 
     planner.reachability = RightHalf()

@@ -2,9 +2,8 @@
 
 For one scene cloud, `ArmReachability.scene` gives a check of each grasp (palm pose and hand joints) that returns
 a Verdict: "" when the arm can execute it, else why not, and the pre-shape to send with it. With `motion` (the
-default) the check plans the grasp's whole motion as grasp_dispatch does (from the arm's measured state when it is
-given, else from the home pose with the hand open: approach, pre-grasp, closing, squeeze, lift) against the table
-and the cloud, for each pre-shape of
+default) the check plans the grasp's whole motion as grasp_dispatch does (from the arm's home pose with the hand
+open: approach, pre-grasp, closing, squeeze, lift) against the table and the cloud, for each pre-shape of
 `pregrasp_fractions` in turn while the approach is what fails (a more open hand passes the object more often:
 on the demo's 32 grasps 11 executable against 5 with the half-closed pre-shape alone); without, it only asks IK
 for the grasp and pre-grasp poses.
@@ -76,9 +75,8 @@ class ArmReachability:
         pre = self.ik.solve(pregrasp_palm(palm, self.approach_distance))
         return bool(pre.solved and self.ik.solve(palm, pre.q).solved)
 
-    def scene(self, cloud: np.ndarray | None, start: tuple[np.ndarray, np.ndarray] | None = None) -> GraspCheck:
-        """The check of grasps in the scene of `cloud` (N, 3) world points, planned from `start` (the measured
-        six arm and 16 hand joints; None: home, the hand open)."""
+    def scene(self, cloud: np.ndarray | None) -> GraspCheck:
+        """The check of grasps in the scene of `cloud` (N, 3) world points."""
         fractions = self.pregrasp_fractions
         if not fractions or not all(0.0 <= f <= 1.0 for f in fractions):
             raise ValueError(f"pregrasp_fractions must be values in [0, 1], got {fractions}")
@@ -86,8 +84,7 @@ class ArmReachability:
             return lambda palm, hand_q: Verdict("" if self(palm) else "out of the arm's reach",
                                                 fractions[0] * np.asarray(hand_q, dtype=float))
         world = CollisionWorld(self.arm.description, self.table, cloud=cloud)
-        arm_q, hand_q0 = ((np.asarray(self.arm.home, dtype=float), np.zeros(len(self.arm.hand))) if start is None
-                          else (np.asarray(start[0], dtype=float), np.asarray(start[1], dtype=float)))
+        home, open_hand = np.asarray(self.arm.home, dtype=float), np.zeros(len(self.arm.hand))
 
         def check(world_from_palm: np.ndarray, hand_q: np.ndarray) -> Verdict:
             palm, grasp = np.asarray(world_from_palm, dtype=float), np.asarray(hand_q, dtype=float)
@@ -95,7 +92,7 @@ class ArmReachability:
             first: Verdict | None = None
             for f in fractions:
                 try:
-                    self._planner.plan(GraspGoal(palm, grasp, f * grasp), arm_q, hand_q0, world)
+                    self._planner.plan(GraspGoal(palm, grasp, f * grasp), home, open_hand, world)
                     return Verdict("", f * grasp)
                 except PlanError as err:
                     first = first or Verdict(str(err), f * grasp)
