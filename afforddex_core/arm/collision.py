@@ -13,7 +13,7 @@ import fcl
 import numpy as np
 from scipy.spatial import cKDTree
 
-from afforddex_core.robots.description import Geom, RobotDescription
+from afforddex_core.robots.description import Geom, RobotDescription, bounding_radius
 
 # Links that rest on or next to the table by design: the arm base and its first link.
 TABLE_EXEMPT = ("base_link", "shoulder_link")
@@ -50,16 +50,6 @@ def _fcl_geometry(g: Geom):
     raise ValueError(f"unsupported geom kind {g.kind}")
 
 
-def _bounding_radius(g: Geom) -> float:
-    """Radius of a sphere about the geom's origin that holds the whole geom."""
-    if g.kind == "box":
-        return float(np.linalg.norm(g.size))
-    if g.kind == "sphere":
-        return float(g.size[0])
-    radius, half = g.size
-    return float(radius + half) if g.kind == "capsule" else float(np.hypot(radius, half))
-
-
 def _lowest_point_terms(g: Geom) -> tuple[np.ndarray, float, bool]:
     """(half extents along the geom's own axes, radius, whether the radius lies across its z axis, as a
     cylinder's does): its lowest world z at pose m is m_z - |R_z| . extents - radius * (sqrt(1 - R_zz^2) if across
@@ -93,7 +83,7 @@ class CollisionWorld:
         self._radii = np.array([t[1] for t in terms])
         self._across = np.array([t[2] for t in terms])
         self._on_table = np.array([name not in TABLE_EXEMPT for name, _, _ in self._geoms])
-        self._reach = np.array([_bounding_radius(g) for _, g, _ in self._geoms]) + 0.5 * np.sqrt(3.0) * self.voxel + _SLACK
+        self._reach = np.array([bounding_radius(g.kind, g.size) for _, g, _ in self._geoms]) + 0.5 * np.sqrt(3.0) * self.voxel + _SLACK
         self._table = None
         if self.table is not None:
             t = self.table

@@ -26,6 +26,7 @@ from afforddex_core.hand.link_points import LinkPoints, move_points
 from afforddex_core.hand.primitive_sdf import primitive_sdf
 from afforddex_core.hand.self_collision import inscribed_spheres, sphere_pair_mask
 from afforddex_core.hand.surface import sample_link_surfaces
+from afforddex_core.robots.description import bounding_radius
 from afforddex_core.robots.mjcf import to_mjcf
 from afforddex_core.robots.registry import get_robot
 
@@ -75,16 +76,6 @@ def _adjacent_pairs(chain: pk.Chain) -> set[tuple[str, str]]:
 
     walk(chain._root, None)
     return pairs
-
-
-def _bounding_radius(kind: str, size: tuple[float, ...]) -> float:
-    if kind == "box":
-        return float(np.linalg.norm(size))
-    if kind == "capsule":
-        return float(size[0] + size[1])
-    if kind == "cylinder":
-        return float(np.hypot(size[0], size[1]))
-    return float(size[0])
 
 
 def _rigid_inverse(m: torch.Tensor) -> torch.Tensor:
@@ -204,7 +195,7 @@ class HandModel:
         self.shape_link = torch.tensor([self.link_names.index(s.link) for s in self.shapes], device=self.device)
         self.shape_inv_pose = self._tensor(np.stack([np.linalg.inv(s.pose) for s in self.shapes]))
         self._shape_pose = torch.linalg.inv(self.shape_inv_pose)  # each shape in its link frame, read at every refresh
-        self.shape_radius = self._tensor([_bounding_radius(s.kind, s.size) for s in self.shapes])
+        self.shape_radius = self._tensor([bounding_radius(s.kind, s.size) for s in self.shapes])
         sizes = np.zeros((len(self.shapes), 3))
         for i, s in enumerate(self.shapes):
             sizes[i, : len(s.size)] = s.size

@@ -45,6 +45,17 @@ class Pose:
         return m
 
 
+def bounding_radius(kind: GeomKind, size: tuple[float, ...]) -> float:
+    """Radius of the smallest sphere about a primitive's origin that holds it (sizes as Geom's)."""
+    if kind == "box":
+        return float(np.linalg.norm(size))
+    if kind == "capsule":
+        return float(size[0] + size[1])
+    if kind == "cylinder":
+        return float(np.hypot(size[0], size[1]))
+    return float(size[0])
+
+
 @dataclass(frozen=True)
 class Geom:
     """A primitive in its link's frame. Sizes: box = half extents (3); capsule and
