@@ -41,6 +41,8 @@ def tune_afm(
     levels: str = typer.Option("0.3,0.35,0.4,0.45,0.5,0.55,0.6,0.65,0.7", help="calibration levels to try"),
     neighbours: str = typer.Option("0,8,16,32", help="smoothing neighbour counts to try"),
     seed: int = typer.Option(0),
+    mean_map: bool = typer.Option(False, "--mean-map", help="score the one-step mean maps (one network pass from "
+                                  "the noise) instead of the Euler samples"),
     out: Path = typer.Option(None, help="also write every setting's score as JSON here"),
 ) -> None:
     """Score AFM inference settings (temperature, map smoothing and calibration level) by Point IoU on a split's
@@ -51,7 +53,7 @@ def tune_afm(
         ks = tuple(int(k) for k in _floats(neighbours, "--neighbours"))
         cfg = TuneConfig(data=str(data), split=split, objects=objects, stride=stride,
                          temperatures=_floats(temperatures, "--temperatures"), levels=_floats(levels, "--levels"),
-                         neighbours=ks, seed=seed)
+                         neighbours=ks, seed=seed, mean_map=mean_map)
         if any(not 0.0 < lv < 1.0 for lv in cfg.levels) or any(k < 0 for k in ks) or any(t < 0 for t in cfg.temperatures):
             raise ValueError("levels must lie in (0, 1), neighbours and temperatures be >= 0")
         result = tune(cfg, afm, log=typer.echo)
@@ -86,29 +88,34 @@ def calibrate_afm(
     temperature: float = typer.Option(None, min=0.0, help="starting-noise temperature (overrides the tuning's)"),
     level: float = typer.Option(None, help="raw map level that becomes 0.5, in (0, 1)"),
     neighbours: int = typer.Option(None, min=0, help="smoothing over this many nearest points (0: none)"),
+    mean_map: bool = typer.Option(None, "--mean-map/--flow-samples", help="the one-step mean map or the Euler "
+                                  "samples (overrides the tuning's)"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
     from afforddex_core.training.calibrated_file import InferenceSettings, write_calibrated
     from afforddex_core.training.cards import write_calibrated_card
 
     try:
-        chosen_on, best = "", {}
+        chosen_on, best, tuning_sampler = "", {}, None
         if from_tuning is not None:
             tuning = json.loads(from_tuning.read_text())
+            tuning_sampler = tuning.get("mean_map")
             best = tuning["best"]
             chosen_on = (f"`{from_tuning}`: Point IoU {best['point_iou']:.4f} on `{tuning['split']}` "
                          f"{tuning['objects']} objects ({tuning['maps']} maps) with `{tuning['afm']}`")
         settings = InferenceSettings(temperature if temperature is not None else best.get("temperature"),
                                      level if level is not None else best.get("level"),
-                                     neighbours if neighbours is not None else best.get("neighbours"), chosen_on)
+                                     neighbours if neighbours is not None else best.get("neighbours"), chosen_on,
+                                     mean_map if mean_map is not None else tuning_sampler)
         state = write_calibrated(afm, settings, out)
     except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
     card = write_calibrated_card(out, state, " ".join(["afforddex", *sys.argv[1:]]))
     c = state["calibration"]
+    sampler = "one-step mean map" if c["mean_map"] else "flow samples"
     typer.echo(f"wrote {out} (temperature {c['temperature']:g}, {c['neighbours']} neighbours, level "
-               f"{c['level']:g}) and {card}")
+               f"{c['level']:g}, {sampler}) and {card}")
 
 
 def calibrate_gfm(

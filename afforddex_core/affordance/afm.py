@@ -6,7 +6,10 @@ the latent array is learned latents plus a language token (sentence features) an
 all shifted by the time embedding; an MLP maps the decoder output to a per-point velocity. The flow
 runs on x = 2a - 1 (affordance a in [0, 1]); sampling integrates 10 Euler steps by default, from noise
 drawn at a temperature (its standard deviation) of 0.5: chosen on Open Set A's validation objects, where it
-gave Point IoU 0.293 against 0.222 at 1.0 and 0.280 at 0 (the flow's mean path).
+gave Point IoU 0.293 against 0.222 at 1.0 and 0.280 at 0 (the flow's mean path). With `mean_map` the map is
+instead the one-step estimate from the noise at t = 0, x0 + v(x0, 0): at t = 0 the input holds nothing of the
+map, so the trained velocity there is E[x1 | condition] - x0 and the estimate is the network's mean map, in one
+network pass instead of `steps`.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from afforddex_core.affordance.subsets import predict_on_subsets
 from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
-from afforddex_core.nn.flow import euler_sample, interpolate, sample_times, velocity_target
+from afforddex_core.nn.flow import euler_sample, interpolate, mean_estimate, sample_times, velocity_target
 from afforddex_core.nn.perceiver import PerceiverIO
 from afforddex_core.nn.pointnet2 import PointNet2Config, PointNet2Segmenter, mlp
 
@@ -48,6 +51,8 @@ class AFMConfig:
     # leave it unchanged
     calibration_level: float = 0.5
     smoothing_neighbours: int = 0
+    # sample(): the one-step mean map from the noise at t = 0 instead of `steps` Euler steps (module doc)
+    mean_map: bool = False
 
     @property
     def calibration(self) -> MapCalibration:
@@ -121,14 +126,15 @@ class AffordanceFlow(nn.Module):
                generator: torch.Generator | None = None, temperature: float | None = None,
                normals: torch.Tensor | None = None) -> torch.Tensor:
         """(B, N) affordance in [0, 1] for clouds (B, N, 3), sentence features (B, text_dim), one-hots (B, 6);
-        `temperature` scales the starting noise (default: the config's; 1 = the training prior)."""
+        `temperature` scales the starting noise (default: the config's; 1 = the training prior); with the
+        config's `mean_map` the map is the one-step mean estimate at t = 0 and `steps` is not used."""
         scale = self.cfg.temperature if temperature is None else temperature
         if not scale >= 0.0:
             raise ValueError(f"temperature must be >= 0, got {scale}")
         local, scene = self.encode_scene(points, normals)
         x0 = scale * torch.randn(points.shape[:2], generator=generator, device=points.device, dtype=points.dtype)
-        x1 = euler_sample(lambda x, t: self.velocity(local, scene, x, t, text, direction), x0,
-                          steps or self.cfg.steps)
+        field = lambda x, t: self.velocity(local, scene, x, t, text, direction)  # noqa: E731
+        x1 = mean_estimate(field, x0) if self.cfg.mean_map else euler_sample(field, x0, steps or self.cfg.steps)
         return ((x1 + 1.0) * 0.5).clamp(0.0, 1.0)
 
     @torch.no_grad()

@@ -10,7 +10,7 @@ held out for choosing models (open_set_a_dev), so that the test categories stay 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +39,7 @@ class TuneConfig:
     neighbours: tuple[int, ...] = NEIGHBOURS
     steps: int = 10
     seed: int = 0
+    mean_map: bool = False  # score the one-step mean maps (AFMConfig.mean_map) instead of the Euler samples
 
 
 @dataclass(frozen=True)
@@ -114,6 +115,8 @@ def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) ->
     """Every grid setting's Point IoU on `cfg`'s scenes, best first, and the AFM's own settings' score."""
     afm, _ = load_model(afm_path)
     own = afm.cfg
+    if own.mean_map != cfg.mean_map:  # the own settings' row is then the own calibration with the other sampler
+        afm.cfg = replace(own, mean_map=cfg.mean_map)
     scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride)
     if not scenes:
         raise ValueError(f"split {cfg.split!r} has no {cfg.objects} test objects with grasps in {cfg.data}")
@@ -132,7 +135,8 @@ def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) ->
     rows.sort(key=lambda r: -r.point_iou)
     mine = next(r for r in rows if r.temperature == own.temperature and r.neighbours == own.smoothing_neighbours
                 and r.level == own.calibration_level)
-    return {"afm": str(afm_path), "split": cfg.split, "objects": cfg.objects, "scenes": len(scenes),
+    return {"afm": str(afm_path), "split": cfg.split, "objects": cfg.objects, "mean_map": cfg.mean_map,
+            "scenes": len(scenes),
             "maps": maps_scored, "iou_threshold": IOU_THRESHOLD, "config": asdict(cfg),
             "best": asdict(rows[0]), "own_settings": asdict(mine), "rows": [asdict(r) for r in rows]}
 
@@ -140,7 +144,7 @@ def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) ->
 def tuning_table(result: dict, top: int = 10) -> str:
     """Markdown: the best `top` settings and the AFM's own."""
     lines = [f"AFM inference settings on `{result['split']}` {result['objects']} objects: {result['scenes']} scenes, "
-             f"{result['maps']} maps, Point IoU at {result['iou_threshold']}", "",
+             f"{result['maps']} maps, Point IoU at {result['iou_threshold']}; {sampler_words(result)}", "",
              "| temperature | smoothing neighbours | calibration level | Point IoU |", "|---|---|---|---|"]
     for r in result["rows"][:top]:
         lines.append(f"| {r['temperature']:g} | {r['neighbours']} | {r['level']:g} | {r['point_iou']:.4f} |")
@@ -148,3 +152,8 @@ def tuning_table(result: dict, top: int = 10) -> str:
     lines += ["", f"The AFM's own settings (temperature {o['temperature']:g}, {o['neighbours']} neighbours, level "
               f"{o['level']:g}): {o['point_iou']:.4f}"]
     return "\n".join(lines)
+
+
+def sampler_words(result: dict) -> str:
+    """How a tuning's maps were made: the one-step mean map or the Euler samples."""
+    return "one-step mean maps" if result.get("mean_map") else f"{result['config']['steps']}-step flow samples"

@@ -14,6 +14,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from afforddex_core.eval.afm_tuning import sampler_words
+
 SettingKey = tuple[float, int, float]  # temperature, smoothing neighbours, calibration level
 
 
@@ -35,6 +37,9 @@ def combine_tunings(results: Sequence[dict]) -> dict:
     objects = {r["objects"] for r in results}
     if len(objects) != 1:
         raise ValueError(f"the tunings scored different objects ({sorted(objects)}); combine one kind")
+    samplers = {bool(r.get("mean_map", False)) for r in results}
+    if len(samplers) != 1:
+        raise ValueError("the tunings scored mean maps and flow samples; combine one sampler")
     own = _own_key(results)
     by_split: dict[str, list[dict]] = {}
     for r in results:
@@ -56,6 +61,7 @@ def combine_tunings(results: Sequence[dict]) -> dict:
     # the best mean among the settings that beat the own settings on every fold (else the own settings)
     best = next((r for r in rows if r["folds_above_own"] == len(by_split)), mine)
     return {"afm": ", ".join(r["afm"] for r in results), "split": " + ".join(by_split), "objects": objects.pop(),
+            "mean_map": samplers.pop(), "config": results[0]["config"],
             "scenes": sum(max(r["scenes"] for r in rs) for rs in by_split.values()),
             "maps": sum(max(r["maps"] for r in rs) for rs in by_split.values()),
             "iou_threshold": results[0]["iou_threshold"], "folds": len(by_split),
@@ -69,7 +75,7 @@ def folds_table(result: dict, top: int = 10) -> str:
     head = " | ".join(f"{s} ({n} AFM{'s' if n > 1 else ''})" for s, n in result["afms_per_fold"].items())
     b = result["best"]
     lines = [f"AFM inference settings over {result['folds']} folds of held-out categories ({result['maps']} maps), "
-             f"Point IoU at {result['iou_threshold']}", "",
+             f"Point IoU at {result['iou_threshold']}; {sampler_words(result)}", "",
              f"| temperature | smoothing neighbours | calibration level | {head} | mean | folds above own |",
              "|---|---|---|" + "---|" * len(splits) + "---|---|"]
     own = result["own_settings"]

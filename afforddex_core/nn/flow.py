@@ -1,7 +1,9 @@
 """Conditional flow matching with the linear (rectified) path.
 
 x_t = (1 - t) x0 + t x1, x0 ~ N(0, I), velocity target x1 - x0; sampling integrates dx/dt = v(x, t)
-from t = 0 to 1 with Euler steps; the one-step estimate of x1 from x_t is x_t + (1 - t) v.
+from t = 0 to 1 with Euler steps; the one-step estimate of x1 from x_t is x_t + (1 - t) v. At t = 0 the path
+holds nothing of x1, so the L2-trained velocity there is E[x1 | condition] - x0 and that estimate is the
+conditional mean (mean_estimate).
 """
 
 from __future__ import annotations
@@ -44,3 +46,10 @@ def euler_sample(velocity: Velocity, x0: torch.Tensor, steps: int) -> torch.Tens
         t = torch.full((x.shape[0],), i * dt, device=x.device, dtype=x.dtype)
         x = x + dt * velocity(x, t)
     return x
+
+
+@torch.no_grad()
+def mean_estimate(velocity: Velocity, x0: torch.Tensor) -> torch.Tensor:
+    """The one-step estimate of x1 from the noise x0 at t = 0: the trained network's conditional mean of x1."""
+    t = torch.zeros((x0.shape[0],), device=x0.device, dtype=x0.dtype)
+    return one_step_estimate(x0, t, velocity(x0, t))

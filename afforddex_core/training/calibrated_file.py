@@ -21,7 +21,8 @@ class InferenceSettings:
     temperature: float | None = None  # None: keep the source's
     level: float | None = None
     neighbours: int | None = None
-    chosen_on: str = ""  # what the settings were chosen on (a tuning JSON, a split), for the card
+    chosen_on: str = ""
+    mean_map: bool | None = None  # the one-step mean map (AFMConfig.mean_map); None: keep the source's  # what the settings were chosen on (a tuning JSON, a split), for the card
 
 
 def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
@@ -47,11 +48,13 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
         cfg["calibration_level"] = float(settings.level)
     if settings.neighbours is not None:
         cfg["smoothing_neighbours"] = int(settings.neighbours)
+    if settings.mean_map is not None:
+        cfg["mean_map"] = bool(settings.mean_map)
     MapCalibration(cfg.get("calibration_level", 0.5), cfg.get("smoothing_neighbours", 0))  # refuses bad values
     state["model_config"] = cfg
     state["calibration"] = {"source": source_path, "chosen_on": settings.chosen_on,
                             "temperature": cfg.get("temperature"), "level": cfg.get("calibration_level", 0.5),
-                            "neighbours": cfg.get("smoothing_neighbours", 0)}
+                            "neighbours": cfg.get("smoothing_neighbours", 0), "mean_map": cfg.get("mean_map", False)}
     return state
 
 

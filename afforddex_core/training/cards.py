@@ -74,7 +74,8 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
              f"- weights: `{cal['source']}` (epoch {state.get('epoch', '?')} of a {cfg['epochs']}-epoch schedule, "
              f"seed {cfg['seed']}, split `{cfg['split']}`, data sha1 `{state['data_hash'][:12]}`, normals "
              f"{bool(cfg.get('normals'))}, category masked {bool(cfg.get('mask_category'))})",
-             f"- starting-noise temperature {cal['temperature']:g}; map calibration: smoothing over "
+             f"- maps: {'the one-step mean map at t = 0' if cal.get('mean_map') else 'Euler flow samples'}; "
+             f"starting-noise temperature {cal['temperature']:g}; map calibration: smoothing over "
              f"{cal['neighbours']} nearest points, raw level {cal['level']:g} -> 0.5 (affordance/calibration.py)",
              f"- settings chosen on: {cal['chosen_on'] or 'given by hand'}",
              f"- command: `{command}`",
