@@ -108,6 +108,28 @@ def test_the_cli_writes_a_calibrated_afm_and_refuses_other_models(tmp_path):
     assert res.exit_code == 2 and "takes an AFM" in res.output and not (tmp_path / "x.pt").exists()
 
 
+def test_calibrate_afm_switches_to_the_mean_map_from_a_mean_map_tuning_or_by_hand(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from afforddex_ros.cli import app
+
+    src = _save(AffordanceFlow(SMALL), tmp_path / "a.pt", 0)
+    assert load_model(src)[0].cfg.mean_map is False  # an AFM samples the flow unless told otherwise
+    tuning = {"afm": "dev.pt", "split": "open_set_a_dev", "objects": "unseen", "maps": 10, "mean_map": True,
+              "best": {"temperature": 1.0, "neighbours": 32, "level": 0.35, "point_iou": 0.3}}
+    (tmp_path / "t.json").write_text(json.dumps(tuning))
+    res = CliRunner().invoke(app, ["calibrate-afm", str(src), "--from-tuning", str(tmp_path / "t.json"), "--out",
+                                   str(tmp_path / "m.pt")])
+    assert res.exit_code == 0 and "one-step mean map" in res.output, res.output
+    assert load_model(tmp_path / "m.pt")[0].cfg.mean_map is True
+    assert "the one-step mean map" in (tmp_path / "m.md").read_text()
+    res = CliRunner().invoke(app, ["calibrate-afm", str(tmp_path / "m.pt"), "--flow-samples", "--out",
+                                   str(tmp_path / "f.pt")])
+    assert res.exit_code == 0 and load_model(tmp_path / "f.pt")[0].cfg.mean_map is False
+
+
 def test_calibrate_gfm_sets_the_sampling_temperature_and_keeps_the_weights(tmp_path):
     import shutil
 

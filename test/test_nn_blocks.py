@@ -11,7 +11,7 @@ from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
 from afforddex_core.affordance.metrics import point_iou
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GraspFlow
-from afforddex_core.nn.flow import euler_sample, interpolate, one_step_estimate, velocity_target
+from afforddex_core.nn.flow import euler_sample, interpolate, mean_estimate, one_step_estimate, velocity_target
 from afforddex_core.nn.perceiver import PerceiverIO
 from afforddex_core.nn.point_ops import ball_query, farthest_point_sample, gather, three_nn_interpolate
 from afforddex_core.nn.pointnet2 import PointNet2Segmenter, PointNet2Tokens
@@ -73,6 +73,43 @@ def test_flow_matching_identities_and_euler_exactness():
     assert torch.allclose(out, target, atol=1e-5)
     with pytest.raises(ValueError):
         euler_sample(lambda x, tt: x, x0, 0)
+
+
+def test_the_mean_estimate_is_the_one_step_estimate_from_the_noise_at_time_zero():
+    # for targets drawn around a mean m with the noise independent of them, the L2-optimal velocity at t = 0 is
+    # m - x0, and the estimate returns m whatever the noise
+    m = torch.tensor([[0.3, -0.7, 0.1]])
+    seen: list[torch.Tensor] = []
+
+    def field(x: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        seen.append(t)
+        return m - x
+
+    for seed in (0, 1):
+        x0 = torch.randn(4, 3, generator=torch.Generator().manual_seed(seed))
+        assert torch.allclose(mean_estimate(field, x0), m.expand(4, -1))
+    assert all(torch.equal(t, torch.zeros(4)) for t in seen) and len(seen) == 2  # one pass, at t = 0
+
+
+def test_an_afm_with_the_mean_map_makes_it_in_one_network_pass():
+    torch.manual_seed(0)
+    afm = AffordanceFlow(AFMConfig(text_dim=8, mean_map=True)).eval()
+    pts, text, direction = torch.rand(1, 128, 3) * 0.1, torch.rand(1, 8), torch.zeros(1, 6)
+    calls: list[float] = []
+    flow_velocity = afm.velocity
+
+    def counted(local, scene, x_t, t, text, direction):
+        calls.append(float(t[0]))
+        return flow_velocity(local, scene, x_t, t, text, direction)
+
+    afm.velocity = counted
+    gen = torch.Generator().manual_seed(3)
+    a = afm.sample(pts, text, direction, 10, gen)
+    assert calls == [0.0] and a.shape == (1, 128) and 0 <= a.min() and a.max() <= 1
+    local, scene = afm.encode_scene(pts)
+    x0 = afm.cfg.temperature * torch.randn((1, 128), generator=torch.Generator().manual_seed(3))
+    expect = ((x0 + flow_velocity(local, scene, x0, torch.zeros(1), text, direction) + 1) / 2).clamp(0, 1)
+    assert torch.allclose(a, expect, atol=1e-6)
 
 
 def test_grasp_coder_round_trip():

@@ -266,5 +266,11 @@ def test_tune_afm_scores_settings_on_real_scenes_and_calibrate_afm_applies_the_b
     best = result["best"]
     assert (cfg.temperature, cfg.smoothing_neighbours, cfg.calibration_level) == (
         best["temperature"], best["neighbours"], best["level"])
+    assert result["mean_map"] is False and cfg.mean_map is False
+    run = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--objects", "all", "--temperatures", "1",
+                                   "--levels", "0.4", "--neighbours", "0", "--mean-map", "--out", str(tmp_path / "m.json")])
+    assert run.exit_code == 0 and "one-step mean maps" in run.output, run.output
+    mean = json.loads((tmp_path / "m.json").read_text())
+    assert mean["mean_map"] is True and mean["rows"] != result["rows"]
     bad = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--levels", "1.2"])
     assert bad.exit_code == 2 and "levels must lie in (0, 1)" in bad.output

@@ -51,6 +51,9 @@ def test_tunings_that_do_not_match_are_refused():
         combine_tunings([FOLDS[0], other])
     with pytest.raises(ValueError, match="different objects"):
         combine_tunings([FOLDS[0], {**FOLDS[3], "objects": "val"}])
+    with pytest.raises(ValueError, match="one sampler"):
+        combine_tunings([FOLDS[0], {**FOLDS[3], "mean_map": True}])
+    assert combine_tunings([{**t, "mean_map": True} for t in FOLDS])["mean_map"] is True
     with pytest.raises(ValueError, match="no tunings"):
         combine_tunings([])
 

@@ -156,4 +156,7 @@ def tuning_table(result: dict, top: int = 10) -> str:
 
 def sampler_words(result: dict) -> str:
     """How a tuning's maps were made: the one-step mean map or the Euler samples."""
-    return "one-step mean maps" if result.get("mean_map") else f"{result['config']['steps']}-step flow samples"
+    if result.get("mean_map"):
+        return "one-step mean maps"
+    steps = result.get("config", {}).get("steps")
+    return f"{steps}-step flow samples" if steps else "flow samples"

@@ -61,7 +61,7 @@ def combine_tunings(results: Sequence[dict]) -> dict:
     # the best mean among the settings that beat the own settings on every fold (else the own settings)
     best = next((r for r in rows if r["folds_above_own"] == len(by_split)), mine)
     return {"afm": ", ".join(r["afm"] for r in results), "split": " + ".join(by_split), "objects": objects.pop(),
-            "mean_map": samplers.pop(), "config": results[0]["config"],
+            "mean_map": samplers.pop(), "config": results[0].get("config", {}),
             "scenes": sum(max(r["scenes"] for r in rs) for rs in by_split.values()),
             "maps": sum(max(r["maps"] for r in rs) for rs in by_split.values()),
             "iou_threshold": results[0]["iou_threshold"], "folds": len(by_split),
