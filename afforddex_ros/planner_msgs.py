@@ -50,6 +50,9 @@ def grasp_to_msg(g: PlannedGrasp, frame: str) -> DexGraspMsg:
     msg.joint_positions = [float(v) for v in g.grasp.joints]
     msg.pregrasp_joint_positions = [float(v) for v in g.pregrasp_joints]
     msg.score, msg.max_penetration, msg.affordance_contact = g.score, g.max_penetration, g.affordance_contact
+    msg.execution = (DexGraspMsg.EXECUTION_UNCHECKED if g.reachable is None
+                     else DexGraspMsg.EXECUTION_OK if g.reachable else DexGraspMsg.EXECUTION_REFUSED)
+    msg.execution_note = g.execution_note if g.reachable is False else ""
     return msg
 
 

@@ -64,6 +64,7 @@ def test_the_compiled_node_plans_what_the_eager_planner_plans(probe, launch):
     request.cloud = to_pointcloud2({"xyz": cloud}, "world")
     reply = probe.call(PlanGrasp, "/afforddex/plan_grasp", request, timeout=300, attempts=1)
     assert reply.success, reply.message
+    assert all(g.execution == g.EXECUTION_UNCHECKED and not g.execution_note for g in reply.grasps)  # no check ran
     other = PlanGrasp.Request(command="use the mug by its handle", num_grasps=3, cloud=request.cloud)
     started = time.monotonic()
     three = probe.call(PlanGrasp, "/afforddex/plan_grasp", other, timeout=300, attempts=1)

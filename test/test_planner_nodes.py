@@ -69,6 +69,8 @@ def test_plan_grasp_from_a_command_and_a_cloud(probe, nodes):
     assert np.linalg.norm(centre - [0.5, 0.0]) < 0.2, centre
     # 1.05 m from the arm's base (grasp_dispatch's default pose, x = -0.55 m): beyond the Gen3's 0.89 m reach
     assert "4 of 4 grasps cannot be executed by the arm (ranked last): 4 out of reach" in res.message, res.message
+    # each grasp carries its own verdict
+    assert all(g.execution == g.EXECUTION_REFUSED and "reach" in g.execution_note for g in res.grasps)
 
 
 def test_generate_affordance_service(probe, nodes):

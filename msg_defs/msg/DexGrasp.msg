@@ -17,3 +17,11 @@ float32 score
 float32 max_penetration
 # Mean affordance value at the hand's contact points, 0..1.
 float32 affordance_contact
+# The planner's execution check (the arm's whole motion from home against the table and the cloud, or IK of
+# the grasp and pre-grasp poses when the node's check_motion is false): whether it ran and what it found.
+uint8 EXECUTION_UNCHECKED=0
+uint8 EXECUTION_OK=1
+uint8 EXECUTION_REFUSED=2
+uint8 execution
+# Why the arm cannot execute the grasp (execution == EXECUTION_REFUSED), else empty.
+string execution_note
