@@ -15,9 +15,7 @@ class DemoConfig:
     # asked of PlanGrasp, which ranks the ones the arm can execute first (on the demo's cloud about 2 in 3);
     # many, so that several good ones are among them
     grasps: int = 32
-    # grasps executed at most (refused ones do not count): in a fresh-clone CI run of 2026-12-23 the four best
-    # executable grasps all closed on the mug without lifting it (a run before, the best one lifted it 9.5 cm)
-    attempts: int = 8
+    attempts: int = 4  # grasps executed at most (refused ones do not count)
     startup_s: float = 180.0  # the suite's services and the twin's states must be up within this
     step_s: float = 120.0  # the longest any one step (capture, plan, one execution) may take
     isolate: bool = True  # an isolated localhost-only ROS domain
