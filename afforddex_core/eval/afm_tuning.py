@@ -115,8 +115,7 @@ def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) ->
     """Every grid setting's Point IoU on `cfg`'s scenes, best first, and the AFM's own settings' score."""
     afm, _ = load_model(afm_path)
     own = afm.cfg
-    if own.mean_map != cfg.mean_map:  # the own settings' row is then the own calibration with the other sampler
-        afm.cfg = replace(own, mean_map=cfg.mean_map)
+    afm.cfg = replace(own, mean_map=cfg.mean_map)  # the sampler scored; the own settings' row keeps own calibration
     scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride)
     if not scenes:
         raise ValueError(f"split {cfg.split!r} has no {cfg.objects} test objects with grasps in {cfg.data}")
@@ -136,8 +135,7 @@ def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) ->
     mine = next(r for r in rows if r.temperature == own.temperature and r.neighbours == own.smoothing_neighbours
                 and r.level == own.calibration_level)
     return {"afm": str(afm_path), "split": cfg.split, "objects": cfg.objects, "mean_map": cfg.mean_map,
-            "scenes": len(scenes),
-            "maps": maps_scored, "iou_threshold": IOU_THRESHOLD, "config": asdict(cfg),
+            "scenes": len(scenes), "maps": maps_scored, "iou_threshold": IOU_THRESHOLD, "config": asdict(cfg),
             "best": asdict(rows[0]), "own_settings": asdict(mine), "rows": [asdict(r) for r in rows]}
 
 

@@ -21,8 +21,8 @@ class InferenceSettings:
     temperature: float | None = None  # None: keep the source's
     level: float | None = None
     neighbours: int | None = None
-    chosen_on: str = ""
-    mean_map: bool | None = None  # the one-step mean map (AFMConfig.mean_map); None: keep the source's  # what the settings were chosen on (a tuning JSON, a split), for the card
+    chosen_on: str = ""  # what the settings were chosen on (a tuning JSON, a split), for the card
+    mean_map: bool | None = None  # the one-step mean map (AFMConfig.mean_map); None: keep the source's
 
 
 def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
