@@ -5,7 +5,9 @@ The suite of launch/demo.yaml runs through the launcher, each node its own proce
 This client node then: starts a capture on cloud_fusion, replays the demo bag into it (the cloud_replay node,
 its own process), finishes the capture, calls PlanGrasp with the command, and executes the ranked grasps in
 order with ExecuteGrasp until one lifts the object (a grasp the arm cannot reach is refused by the dispatcher
-before any motion, and the next one is taken; at most `attempts` grasps are executed). It records the run's
+before any motion, and the next one is taken; at most `attempts` grasps are executed). After a grasp that moved
+but did not lift, the twin is set again (sim_world's reset: the arm home, the hand open, the mug where the bag
+saw it), as a person would put a knocked mug back before the next try. It records the run's
 topics to an MCAP bag, draws the affordance and the chosen grasp, prints the Instruction, the per-stage
 timings, the grasps' scores and the outcome, and exits 0 only if the object was lifted.
 """
@@ -67,6 +69,7 @@ class Attempt:
     executed: bool
     lifted: bool
     message: str
+    twin_reset: bool = False  # the twin was set again after it (the mug back where it stood)
 
 
 @dataclass
@@ -96,6 +99,7 @@ class DemoClient(Node):
         self.start_capture = self.create_client(Trigger, "/cloud_fusion/start_capture")
         self.finish_capture = self.create_client(Trigger, "/cloud_fusion/finish_capture")
         self.plan = self.create_client(PlanGrasp, "/afforddex/plan_grasp")
+        self.reset_twin = self.create_client(Trigger, "/sim_world/reset")
         self.execute = ThreadSafeActionClient(self, ExecuteGrasp, "/afforddex/execute_grasp")
 
     def _on_cloud(self, msg: PointCloud2) -> None:
@@ -158,6 +162,22 @@ def _grasp_arrays(msg, hand: HandModel) -> tuple[np.ndarray, np.ndarray, np.ndar
     return pose[:3, :3], pose[:3, 3], joints
 
 
+def _set_twin_again(client: DemoClient, cfg: DemoConfig, p0: np.ndarray, say) -> None:
+    """sim_world's reset, then wait until the twin reports the mug back where it stood (`p0`, m)."""
+    reply = client.call(client.reset_twin, Trigger.Request(), cfg.step_s)
+    if not reply.success:
+        raise StepFailed(f"sim_world reset: {reply.message}")
+    client.object_pose = None
+
+    def back() -> bool:
+        pose = client.object_pose
+        p = None if pose is None else pose.pose.position
+        return p is not None and float(np.max(np.abs(np.array([p.x, p.y, p.z]) - p0))) < 0.002
+
+    _wait(back, cfg.step_s, "the twin's mug back at its start")
+    say(f"twin set again for the next grasp ({reply.message})")
+
+
 def _replay(bag: Path, env: dict[str, str], log) -> Launcher:
     spec = NodeSpec(name="cloud_replay", executable="cloud_replay", exit_ends_launch=True,
                     inline_parameters={"bag": str(bag), "topics": REPLAYED, "exit_when_done": True,
@@ -176,13 +196,14 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
         report.steps[step] = now - watch
         watch = now
 
-    for c in (client.start_capture, client.finish_capture, client.plan):
+    for c in (client.start_capture, client.finish_capture, client.plan, client.reset_twin):
         if not c.wait_for_service(timeout_sec=cfg.startup_s):
             raise StepFailed(f"{c.srv_name} did not come up within {cfg.startup_s:.0f} s (see nodes.log)")
     if not client.execute.wait_until_answered(timeout_sec=cfg.startup_s):
         raise StepFailed("the ExecuteGrasp action server did not come up (or did not answer)")
     _wait(lambda: client.object_pose is not None, cfg.startup_s, "the twin's object pose")
-    z0 = client.object_pose.pose.position.z
+    start = client.object_pose.pose.position
+    p0 = np.array([start.x, start.y, start.z])
     lap("startup")
     say(f"suite up in {report.steps['startup']:.1f} s; replaying the demo bag into cloud_fusion")
 
@@ -262,9 +283,9 @@ def _drive(client: DemoClient, cfg: DemoConfig, report: DemoReport, env: dict[st
             plan_png(cfg.out / "chosen_grasp.png", points, affordance, [hands[i]], hand,
                      f"grasp {i + 1} of {len(plan.grasps)} (score {g.score:.3f}): lifted")
             break
-        if client.object_pose is not None and abs(client.object_pose.pose.position.z - z0) > 0.02:
-            say("the mug is no longer where it was seen (knocked over or dropped); no further attempts")
-            break
+        if moved and executed < cfg.attempts:
+            _set_twin_again(client, cfg, p0, say)
+            report.attempts[-1].twin_reset = True
     lap("execute")
 
 

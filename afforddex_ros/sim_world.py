@@ -7,6 +7,8 @@ Publishes   /joint_states (Gen3), /joint_trajectory_controller/status, /leap_han
             /camera/depth/image_raw (32FC1), /camera/depth/camera_info, /camera/depth/pose (PoseStamped,
             world_from_optical) when depth_rate_hz > 0: the wrist camera, for cloud_fusion
 Services    leap_position, leap_velocity, leap_effort, leap_pos_vel, leap_pos_vel_eff
+            ~/reset (std_srvs/Trigger): the arm back at initial_positions at rest, the hand open, the object at
+            its start pose (a person setting the table again); a running trajectory is dropped
 The arm follows accepted trajectories exactly as the mock Gen3 validates them; the hand's
 position servos track cmd_leap under LEAP's torque limit; the object is simulated.
 """
@@ -20,6 +22,7 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY, ArmModel
@@ -87,6 +90,8 @@ class SimWorld(Node):
         for srv, name in ((LeapPosition, "leap_position"), (LeapVelocity, "leap_velocity"), (LeapEffort, "leap_effort"),
                           (LeapPosVel, "leap_pos_vel"), (LeapPosVelEff, "leap_pos_vel_eff")):
             self.create_service(srv, name, self.on_leap_read)
+        self.initial = np.asarray(initial, dtype=float)
+        self.create_service(Trigger, "~/reset", self.on_reset)
         self.create_timer(1.0 / rate, self.on_tick)
         self._publish_status(TrajectoryControllerStatus.IDLE, "waiting for a trajectory")
         self.get_logger().info(f"sim_world ready: MuJoCo twin with {kind} object at {list(xy)}, {rate:.0f} Hz")
@@ -116,6 +121,19 @@ class SimWorld(Node):
             self.get_logger().error(f"cmd_leap: expected 16 finite positions in motor order, got {values.size}; ignored")
             return
         self.hand_target = np.clip(driver_to_model(values), self.hand_group.lower, self.hand_group.upper)
+
+    def on_reset(self, _req, res):
+        """Runs between ticks (one thread), so the scene never changes under a step."""
+        dropped = self.active is not None
+        self.twin.reset_scene(self.initial, np.zeros(len(self.hand_group)))
+        self.active, self.hold, self.hand_target = None, self.initial.copy(), np.zeros(len(self.hand_group))
+        self._publish_states()
+        note = "twin reset: arm at its initial positions, hand open, object at its start pose" + (
+            " (the running trajectory was dropped)" if dropped else "")
+        self._publish_status(TrajectoryControllerStatus.IDLE, note)
+        self.get_logger().info(note)
+        res.success, res.message = True, note
+        return res
 
     # ---- the loop -----------------------------------------------------------------------------
     def on_tick(self) -> None:

@@ -1,4 +1,5 @@
-"""The twin: grasps constructed and held statically lift when executed, in process and across ROS."""
+"""The twin: grasps constructed and held statically lift when executed, in process and across ROS; its reset
+sets the scene again."""
 
 from __future__ import annotations
 
@@ -6,8 +7,10 @@ import numpy as np
 import pytest
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 from test_grasp_dispatch import GoalRun
 
+from afforddex_core.robots.gen3 import GEN3_HOME
 from afforddex_core.sim.benchmark import random_objects
 from afforddex_core.sim.execute import execute_grasp
 from afforddex_core.sim.grasps import construct_grasp, hold_test
@@ -41,9 +44,23 @@ def test_an_empty_hand_lifts_nothing(cylinder_grasp):
     assert not hold_test(OBJECT, cylinder_grasp.goal.world_from_palm, open_hand).held
 
 
+def test_scene_reset_puts_the_object_back_and_keeps_the_clock(cylinder_grasp):
+    twin = Twin(TwinScene(OBJECT))
+    start = twin.state()
+    assert execute_grasp(twin, cylinder_grasp.goal).lifted
+    before = twin.state()
+    twin.reset_scene(np.asarray(GEN3_HOME), np.zeros(16))
+    after = twin.state()
+    assert after.time == before.time > 0.0
+    np.testing.assert_allclose(after.object_pose, start.object_pose, atol=1e-9)
+    np.testing.assert_allclose(after.arm_q, GEN3_HOME)
+    assert not after.hand_q.any() and not after.arm_qd.any()
+
+
 def test_sim_world_lifts_the_object_through_grasp_dispatch(probe, launch, cylinder_grasp):
     probe.collect(PoseStamped, "/afforddex/object_pose")
     probe.collect(JointState, "/leap_hand/joint_states")
+    probe.collect(JointState, "/joint_states")
     launch([driver("sim_world", object_kind="cylinder", object_size=list(OBJECT.size)),
             driver("grasp_dispatch", silence_timeout_s=2.0)], name="twin")
     wait_for(lambda: probe.messages("/afforddex/object_pose") and probe.messages("/leap_hand/joint_states"), 60,
@@ -55,3 +72,10 @@ def test_sim_world_lifts_the_object_through_grasp_dispatch(probe, launch, cylind
     assert wrapped.result.lifted, wrapped.result.message
     z = probe.messages("/afforddex/object_pose")[-1].pose.position.z
     assert z - z0 >= 0.03
+    reply = probe.call(Trigger, "/sim_world/reset", Trigger.Request())  # the scene set again: the object back
+    assert reply.success and "object at its start pose" in reply.message, reply.message
+    probe.clear("/afforddex/object_pose")
+    probe.clear("/joint_states")
+    wait_for(lambda: probe.messages("/afforddex/object_pose") and probe.messages("/joint_states"), 10, "states")
+    assert abs(probe.messages("/afforddex/object_pose")[-1].pose.position.z - z0) < 1e-3
+    np.testing.assert_allclose(probe.messages("/joint_states")[-1].position, GEN3_HOME, atol=1e-3)

@@ -50,6 +50,13 @@ class Twin:
         self.set_targets(arm_q, hand_q)
         mujoco.mj_forward(self.model, self.data)
 
+    def reset_scene(self, arm_q: np.ndarray, hand_q: np.ndarray) -> None:
+        """Arm and hand to `arm_q`, `hand_q` at rest and the object back at its start pose; the clock runs on
+        (a node keeping pace with the wall clock keeps its footing)."""
+        now = self.data.time
+        self.reset(arm_q, hand_q)
+        self.data.time = now
+
     def set_targets(self, arm_q: np.ndarray | None = None, hand_q: np.ndarray | None = None) -> None:
         if arm_q is not None:
             self.data.ctrl[self._arm_u] = arm_q
