@@ -17,7 +17,7 @@ class DemoConfig:
     grasps: int = 32
     # grasps executed at most (refused ones do not count); the twin is set again after each that fails. On the
     # demo's cloud about one executed grasp in three lifts the mug in the twin (benchmark/trials/demo_hold_rate)
-    attempts: int = 6
+    attempts: int = 8
     startup_s: float = 180.0  # the suite's services and the twin's states must be up within this
     step_s: float = 120.0  # the longest any one step (capture, plan, one execution) may take
     isolate: bool = True  # an isolated localhost-only ROS domain
