@@ -34,11 +34,11 @@ from afforddex_core.model_files import load_model, shipped_dir
 from afforddex_core.types import DexGrasp
 
 
-# What the ranking asks of the execution module (arm/reachability.py: ArmReachability): given the scene cloud, a
-# check of each grasp, (world_from_palm (4, 4), hand joints (16,)) -> a verdict with `note` ("" when the arm can
+# What the ranking asks of the execution module (arm/reachability.py: ArmReachability): given the scene cloud and
+# the arm's measured joints (None: its home pose), a check of each grasp, (world_from_palm (4, 4), hand joints (16,)) -> a verdict with `note` ("" when the arm can
 # execute it, else why not) and `pregrasp_q` (the pre-shape to send with it).
 class Reachability(Protocol):
-    def scene(self, cloud: np.ndarray) -> Callable[[np.ndarray, np.ndarray], Any]: ...
+    def scene(self, cloud: np.ndarray, arm_q: np.ndarray | None = None) -> Callable[[np.ndarray, np.ndarray], Any]: ...
 
 
 class Stopwatch:
@@ -227,7 +227,8 @@ class GraspPlanner:
 
     # ----- the facade -----
     def plan(self, cloud: np.ndarray, instruction: Instruction | None = None, command: str | None = None,
-             num_grasps: int = 0, world_from_camera: np.ndarray | None = None, image=None) -> PlanResult:
+             num_grasps: int = 0, world_from_camera: np.ndarray | None = None, image=None,
+             arm_q: np.ndarray | None = None) -> PlanResult:
         watch = Stopwatch()
         lap = watch.lap
         count = num_grasps or self.config.num_grasps
@@ -242,11 +243,13 @@ class GraspPlanner:
             affordance = self.affordance(points, instruction)
         lap("afm")
         result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limitations)
-        return self.grasps_for(result, count, watch)
+        return self.grasps_for(result, count, watch, arm_q)
 
-    def grasps_for(self, result: PlanResult, count: int, watch: Stopwatch | None = None) -> PlanResult:
+    def grasps_for(self, result: PlanResult, count: int, watch: Stopwatch | None = None,
+                   arm_q: np.ndarray | None = None) -> PlanResult:
         """GFM, optimisation and ranking on a result that holds the cloud, its affordance and the instruction
-        (from plan(), or from the affordance service); fills result.grasps, success, message, timings."""
+        (from plan(), or from the affordance service); fills result.grasps, success, message, timings. `arm_q`:
+        the arm's measured joints, where the execution check plans each motion from (None: the home pose)."""
         watch = watch or Stopwatch(result.timings)
         lap = watch.lap
 
@@ -269,7 +272,7 @@ class GraspPlanner:
         lap("optimize")
         rotation, translation, joints = (torch.cat([getattr(r, name) for r in refined])[:count]
                                          for name in ("rotation", "translation", "joints"))
-        result.grasps = self._rank(rotation, translation, joints, cloud_t, aff_t)
+        result.grasps = self._rank(rotation, translation, joints, cloud_t, aff_t, arm_q)
         lap("rank")
         result.success = True
         result.message = f"{len(result.grasps)} grasps for '{instruction.sentence}'"
@@ -305,7 +308,7 @@ class GraspPlanner:
             out.append(self.coder.decode(x, origin))
         return out
 
-    def _rank(self, rotation, translation, joints, cloud, affordance) -> list[PlannedGrasp]:
+    def _rank(self, rotation, translation, joints, cloud, affordance, arm_q=None) -> list[PlannedGrasp]:
         cfg = self.config
         with torch.no_grad():
             pose = self.hand.forward(rotation, translation, joints)
@@ -320,7 +323,7 @@ class GraspPlanner:
             contact = torch.where(touching.any(-1), values.sum(-1) / touching.sum(-1).clamp_min(1),
                                   torch.zeros_like(depth))
             n_links = [int(torch.unique(self.hand.contact_link[row]).numel()) for row in touching]
-        check = None if self.reachability is None else self.reachability.scene(cloud.cpu().double().numpy())
+        check = None if self.reachability is None else self.reachability.scene(cloud.cpu().double().numpy(), arm_q)
         out = []
         for i in range(len(rotation)):
             r, t, q = (rotation[i].cpu().double().numpy(), translation[i].cpu().double().numpy(),

@@ -7,6 +7,8 @@ Calls      /afforddex/parse_intention and /afforddex/generate_affordance when th
            parsed there, the map predicted there); when one is not, the same stage runs in this process
            and the message says so.
 Publishes  /afforddex/grasp_markers (MarkerArray: the ranked hands), /afforddex/affordance.
+Subscribes /afforddex/scene_cloud, and /joint_states (the Gen3's) for the execution check: each grasp's motion is
+           planned from the arm's latest joints when they are fresh, else from its home pose (the message says so).
 A PlanGrasp callback waits for the replies of the services it calls. Those replies arrive on a helper node
 with an executor thread of its own: were they delivered by the service's executor, enough concurrent
 PlanGrasp requests would hold all of its threads waiting, and no thread would be left to deliver a reply.
@@ -18,12 +20,13 @@ import dataclasses
 import threading
 import time
 
+import numpy as np
 import rclpy
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import JointState, PointCloud2
 from visualization_msgs.msg import MarkerArray
 
 from afforddex_core.arm.arm_model import DEFAULT_BASE_XYZ_RPY, ArmModel
@@ -84,6 +87,11 @@ class GraspGenerationNode(Node):
         cfg = dataclasses.replace(cfg, compiled=compiled, optimize=dataclasses.replace(
             cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
         reach = None
+        self.arm_state: tuple[JointState, float] | None = None  # the latest arm state and when it arrived
+        arm_state_topic = declare(self, "arm_state_topic", "/joint_states",
+                                  "Gen3 JointState: the execution check plans each motion from the latest")
+        self.arm_state_age = declare(self, "arm_state_max_age_s", 1.0, "An older arm state is not used: the check "
+                                     "plans from the home pose", low=0.01, high=3600.0)
         if declare(self, "check_reachability", True,
                    "Rank grasps the arm cannot execute last (with check_motion: as grasp_dispatch would plan them "
                    "from the home pose; without: IK of the grasp and pre-grasp poses)"):
@@ -102,6 +110,10 @@ class GraspGenerationNode(Node):
         self.latest: PointCloud2 | None = None
         group = ReentrantCallbackGroup()
         self.create_subscription(PointCloud2, cloud_topic, self._on_cloud, LATCHED, callback_group=group)
+        self.arm_topic = arm_state_topic
+        if reach is not None:
+            self.arm_names = reach.arm.arm.names
+            self.create_subscription(JointState, arm_state_topic, self._on_arm_state, 10, callback_group=group)
         # the clients live on a helper node spun by its own thread (see the module docstring)
         self.client_node = rclpy.create_node(f"{self.get_name()}_clients", namespace=self.get_namespace(),
                                              context=self.context)
@@ -137,6 +149,31 @@ class GraspGenerationNode(Node):
 
     def _on_cloud(self, msg: PointCloud2) -> None:
         self.latest = msg
+
+    def _on_arm_state(self, msg: JointState) -> None:
+        self.arm_state = (msg, time.monotonic())
+
+    def _arm_start(self, notes: list[str]) -> np.ndarray | None:
+        """The arm's latest joints for the execution check, or None (home) with a note saying why."""
+        if self.planner.reachability is None:
+            return None
+        state = self.arm_state
+        if state is None or time.monotonic() - state[1] > self.arm_state_age:
+            notes.append(f"no arm state within {self.arm_state_age:g} s on {self.arm_topic}: the execution check "
+                         "planned from the home pose")
+            return None
+        names = list(state[0].name)
+        try:
+            q = np.array([state[0].position[names.index(n)] for n in self.arm_names], dtype=float)
+        except (ValueError, IndexError):
+            notes.append(f"the arm state on {self.arm_topic} lacks the Gen3 joints: the execution check planned "
+                         "from the home pose")
+            return None
+        if not np.all(np.isfinite(q)):
+            notes.append(f"the arm state on {self.arm_topic} is not finite: the execution check planned from the "
+                         "home pose")
+            return None
+        return q
 
     def _call(self, client, request, attempts: int = 3):
         """The reply, or None when the service is not up. A request sent just as a server appears can go
@@ -215,7 +252,7 @@ class GraspGenerationNode(Node):
                 points, affordance = affordance_from_cloud(reply.affordance)
             lap("afm")
             result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limits)
-            return self.planner.grasps_for(result, count, watch), notes
+            return self.planner.grasps_for(result, count, watch, self._arm_start(notes)), notes
 
 
 def main(args: list[str] | None = None) -> int:

@@ -22,7 +22,9 @@ grasp_generation:
     use_table: true
     table_clearance: 0.008  # m the hand's spheres stay above the table top (covers the arm planner's larger hand geoms)
     check_reachability: true  # rank grasps the arm cannot execute last (base_pose, approach_distance: robot.yaml)
-    check_motion: true  # plan each grasp's motion from home as grasp_dispatch does (~0.1 s a grasp); false: IK only
+    arm_state_topic: /joint_states  # the execution check plans from the arm's latest joints there
+    arm_state_max_age_s: 1.0  # older (or none): it plans from the home pose and the reply says so
+    check_motion: true  # plan each grasp's whole motion as grasp_dispatch does (~0.1 s a grasp); false: IK only
     service_timeout_s: 30.0
     world_frame: world
     service_name: /afforddex/plan_grasp

@@ -199,7 +199,8 @@ def test_reachability_of_a_grasp_and_its_pre_grasp():
 
 def test_the_execution_check_plans_the_motion_and_opens_the_pre_shape_when_the_approach_hits():
     """The planner's motion check repeats the dispatcher's verdicts: an executable grasp passes with the
-    half-closed pre-shape; a grasp in the table is refused with the segment and the table named; and where a
+    half-closed pre-shape; a grasp in the table is refused with the segment and the table named, and so is any
+    grasp from an arm that starts in the table (the check plans from the measured joints); and where a
     cloud blocks the half-closed hand at the pre-grasp but not an open one, a more open pre-shape passes."""
     from afforddex_core.arm.grasp_plan import pregrasp_palm
     from afforddex_core.arm.reachability import ArmReachability
@@ -215,6 +216,14 @@ def test_the_execution_check_plans_the_motion_and_opens_the_pre_shape_when_the_a
     low[2, 3] = 0.01  # the fingers reach under the table top
     refused = reach.scene(None)(low, np.full(16, 0.3))
     assert "hits the table" in refused.note and "segment" in refused.note
+    # planned from the arm's measured joints, not from home: an arm whose wrist is in the table cannot start
+    sunk = low.copy()
+    sunk[2, 3] = -0.01
+    in_table = IK.solve(sunk, np.asarray(ARM.home)).q
+    from_there = reach.scene(None, in_table)(palm, hand_q)
+    assert "approach segment at 0%" in from_there.note and "hits the table" in from_there.note
+    with pytest.raises(ValueError, match="arm_q must be 6"):
+        reach.scene(None, np.zeros(5))
 
     # points where the half-closed index fingertip is at the pre-grasp, clear of the open hand there
     q_pre = IK.solve(pregrasp_palm(palm, reach.approach_distance), np.asarray(ARM.home)).q

@@ -74,15 +74,20 @@ def test_grasps_the_arm_cannot_reach_are_ranked_last_and_counted(planner):
     assert free.success and all(g.reachable is None for g in free.grasps)
     left = {round(float(g.grasp.translation[1]), 6) for g in free.grasps if g.grasp.translation[1] > 0}
     assert 0 < len(left) < 6
+    starts = []
+
     class RightHalf:  # "the arm reaches only the right half", with an open pre-shape
-        def scene(self, _cloud):
+        def scene(self, _cloud, arm_q=None):
+            starts.append(arm_q)
             return lambda pose, q: Verdict("" if pose[1, 3] <= 0 else "unreachable: the left half", 0.0 * q)
 
     planner.reachability = RightHalf()
+    measured = np.linspace(-0.5, 0.5, 6)
     try:
-        checked = planner.plan(cloud, command="use the mug by its handle", num_grasps=6)
+        checked = planner.plan(cloud, command="use the mug by its handle", num_grasps=6, arm_q=measured)
     finally:
         planner.reachability = None
+    assert len(starts) == 1 and starts[0] is measured  # the check plans from the arm's measured joints
     verdicts = [g.reachable for g in checked.grasps]
     assert verdicts == sorted(verdicts, reverse=True), verdicts  # every True before every False
     assert (f"{len(left)} of 6 grasps cannot be executed by the arm (ranked last): {len(left)} out of reach"

@@ -7,9 +7,11 @@ import threading
 
 import numpy as np
 import pytest
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import JointState, PointCloud2
 
+from afforddex_core.arm.arm_model import ArmModel
 from afforddex_core.data.objects.catalog import sample_object
+from afforddex_core.robots.gen3 import GEN3_HOME
 from afforddex_msgs.msg import Instruction as InstructionMsg
 from afforddex_msgs.srv import GenerateAffordance, PlanGrasp
 from afforddex_ros.planner_msgs import affordance_from_cloud
@@ -53,7 +55,19 @@ def plan(probe, command: str = "", cloud: PointCloud2 | None = None, n: int = 4,
 
 
 def test_plan_grasp_from_a_command_and_a_cloud(probe, nodes):
-    res = plan(probe, "use the mug by its handle", cloud_msg(mug_cloud()))
+    arm = probe.node.create_publisher(JointState, "/joint_states", 10)  # an arm at home, for the execution check
+    planned = threading.Event()
+
+    def publish_arm() -> None:
+        while not planned.wait(0.05):
+            arm.publish(JointState(name=list(ArmModel().arm.names), position=list(GEN3_HOME)))
+
+    threading.Thread(target=publish_arm, daemon=True).start()
+    try:
+        res = plan(probe, "use the mug by its handle", cloud_msg(mug_cloud()))
+    finally:
+        planned.set()
+    assert "no arm state" not in res.message and "home pose" not in res.message, res.message  # planned from it
     assert res.success, res.message
     assert res.instruction.category == "mug" and res.instruction.part == "handle"
     assert len(res.grasps) == 4 and all(g.hand_name == "leap_right" and len(g.joint_positions) == 16
@@ -103,6 +117,8 @@ def test_nan_points_are_dropped_with_a_note(probe, nodes):
     res = plan(probe, "lift the mug", cloud_msg(pts))
     assert res.success, res.message
     assert "NaN" in res.message
+    # no arm publishes here (the first test's stopped): the execution check says where it planned from
+    assert "no arm state within 1 s on /joint_states: the execution check planned from the home pose" in res.message
 
 
 def test_unknown_category_is_a_stated_limitation(probe, nodes):

@@ -2,8 +2,8 @@
 
 For one scene cloud, `ArmReachability.scene` gives a check of each grasp (palm pose and hand joints) that returns
 a Verdict: "" when the arm can execute it, else why not, and the pre-shape to send with it. With `motion` (the
-default) the check plans the grasp's whole motion as grasp_dispatch does (from the arm's home pose with the hand
-open: approach, pre-grasp, closing, squeeze, lift) against the table and the cloud, for each pre-shape of
+default) the check plans the grasp's whole motion as grasp_dispatch does (from the arm's measured joints when
+given, else its home pose, with the hand open: approach, pre-grasp, closing, squeeze, lift) against the table and the cloud, for each pre-shape of
 `pregrasp_fractions` in turn while the approach is what fails (a more open hand passes the object more often:
 on the demo's 32 grasps 11 executable against 5 with the half-closed pre-shape alone); without, it only asks IK
 for the grasp and pre-grasp poses.
@@ -75,16 +75,20 @@ class ArmReachability:
         pre = self.ik.solve(pregrasp_palm(palm, self.approach_distance))
         return bool(pre.solved and self.ik.solve(palm, pre.q).solved)
 
-    def scene(self, cloud: np.ndarray | None) -> GraspCheck:
-        """The check of grasps in the scene of `cloud` (N, 3) world points."""
+    def scene(self, cloud: np.ndarray | None, arm_q: np.ndarray | None = None) -> GraspCheck:
+        """The check of grasps in the scene of `cloud` (N, 3) world points, each motion planned from the arm
+        joints `arm_q` (the arm's measured state; None: the home pose) with the hand open."""
         fractions = self.pregrasp_fractions
         if not fractions or not all(0.0 <= f <= 1.0 for f in fractions):
             raise ValueError(f"pregrasp_fractions must be values in [0, 1], got {fractions}")
+        start = np.asarray(self.arm.home if arm_q is None else arm_q, dtype=float)
+        if start.shape != (len(self.arm.arm),) or not np.all(np.isfinite(start)):
+            raise ValueError(f"arm_q must be {len(self.arm.arm)} finite joint values, got {np.shape(arm_q)}")
         if not self.motion:
             return lambda palm, hand_q: Verdict("" if self(palm) else "out of the arm's reach",
                                                 fractions[0] * np.asarray(hand_q, dtype=float))
         world = CollisionWorld(self.arm.description, self.table, cloud=cloud)
-        home, open_hand = np.asarray(self.arm.home, dtype=float), np.zeros(len(self.arm.hand))
+        open_hand = np.zeros(len(self.arm.hand))
 
         def check(world_from_palm: np.ndarray, hand_q: np.ndarray) -> Verdict:
             palm, grasp = np.asarray(world_from_palm, dtype=float), np.asarray(hand_q, dtype=float)
@@ -92,7 +96,7 @@ class ArmReachability:
             first: Verdict | None = None
             for f in fractions:
                 try:
-                    self._planner.plan(GraspGoal(palm, grasp, f * grasp), home, open_hand, world)
+                    self._planner.plan(GraspGoal(palm, grasp, f * grasp), start, open_hand, world)
                     return Verdict("", f * grasp)
                 except PlanError as err:
                     first = first or Verdict(str(err), f * grasp)
