@@ -365,6 +365,37 @@ def bench_ik(poses: int = typer.Option(500, min=1, help="random reachable hand p
                f"{r.max_position_error_mm:.3f} mm, {r.max_rotation_error_deg:.3f} deg")
 
 
+@app.command("execute-plan")
+def execute_plan(
+    plan: Path = typer.Argument(..., help="plan file (.npz) of `afforddex plan --save` or of a demo run"),
+    kind: str = typer.Option("mug", help="object on the twin's table: cylinder | box | mug"),
+    size: str = typer.Option("0.04,0.05", help="its size (see make-grasp; the default is the demo's mug)"),
+    xy: str = typer.Option("0,0", help="its position on the table (m; the demo's mug stands at the origin)"),
+    grasps: int = typer.Option(0, min=0, help="the first this many ranked grasps (0: all)"),
+) -> None:
+    """Execute a plan's grasps on the MuJoCo twin without ROS, each on a fresh scene: which lift the object?"""
+    from afforddex_core.sim.objects import SimObject
+    from afforddex_core.sim.plan_replay import replay_plan
+    from afforddex_core.viewer.plan_file import PlanFileError, load_plan
+
+    try:
+        view = load_plan(plan)
+        obj = SimObject(kind, tuple(float(v) for v in size.split(",")), tuple(float(v) for v in xy.split(",")))
+        results = []
+        for r in replay_plan(view, obj, count=grasps or None):
+            results.append(r)
+            typer.echo(f"  grasp {r.rank:3d} (score {r.score:7.3f}): " + (
+                f"refused by the execution check: {r.refused}" if r.refused else
+                f"{'LIFTED' if r.lifted else 'not lifted'}, lowest rise over the hold {100 * r.min_rise:.1f} cm"))
+    except (PlanFileError, OSError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    executed = [r for r in results if not r.refused]
+    typer.echo(f"{sum(r.lifted for r in executed)} of {len(executed)} executed grasps lifted the {kind} "
+               f"({len(results) - len(executed)} refused by the execution check)")
+    raise typer.Exit(0 if any(r.lifted for r in executed) else 1)
+
+
 @app.command("bench-twin")
 def bench_twin(objects: int = typer.Option(30, min=1, help="random boxes, cylinders and mugs"),
                seed: int = typer.Option(0, help="object seed")) -> None:
