@@ -248,6 +248,13 @@ def parse(
     typer.echo(json.dumps(result.to_dict(), indent=2))
 
 
+def _sim_object(kind: str, size: str, xy: str = "0,0"):
+    """A twin object from the CLI's comma-separated size and position; ValueError names what is wrong."""
+    from afforddex_core.sim.objects import SimObject
+
+    return SimObject(kind, tuple(float(v) for v in size.split(",")), tuple(float(v) for v in xy.split(",")))
+
+
 @app.command("make-grasp")
 def make_grasp(
     out: Path = typer.Argument(..., help="grasp file (JSON) to write"),
@@ -258,10 +265,9 @@ def make_grasp(
     """Construct a grasp of a primitive that holds in the static MuJoCo test and write it."""
     from afforddex_core.grasp.grasp_file import save_grasp
     from afforddex_core.sim.grasps import construct_grasp
-    from afforddex_core.sim.objects import SimObject
 
     try:
-        obj = SimObject(kind, tuple(float(v) for v in size.split(",")), tuple(float(v) for v in xy.split(",")))
+        obj = _sim_object(kind, size, xy)
     except ValueError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
@@ -284,14 +290,13 @@ def execute(
     from afforddex_core.arm.grasp_plan import PlanError
     from afforddex_core.grasp.grasp_file import GraspFileError, load_grasp
     from afforddex_core.sim.execute import execute_grasp
-    from afforddex_core.sim.objects import SimObject
     from afforddex_core.sim.twin import Twin
     from afforddex_core.sim.twin_scene import TwinScene
 
     try:
         goal, obj = load_grasp(grasp)
         if kind is not None:
-            obj = SimObject(kind, tuple(float(v) for v in size.split(",")))
+            obj = _sim_object(kind, size)
         result = execute_grasp(Twin(TwinScene(obj)), goal,
                                on_phase=lambda phase, t: typer.echo(f"  {t:6.2f} s  {phase}"))
     except (GraspFileError, PlanError, ValueError) as exc:
@@ -374,13 +379,12 @@ def execute_plan(
     grasps: int = typer.Option(0, min=0, help="the first this many ranked grasps (0: all)"),
 ) -> None:
     """Execute a plan's grasps on the MuJoCo twin without ROS, each on a fresh scene: which lift the object?"""
-    from afforddex_core.sim.objects import SimObject
     from afforddex_core.sim.plan_replay import replay_plan
     from afforddex_core.viewer.plan_file import PlanFileError, load_plan
 
     try:
         view = load_plan(plan)
-        obj = SimObject(kind, tuple(float(v) for v in size.split(",")), tuple(float(v) for v in xy.split(",")))
+        obj = _sim_object(kind, size, xy)
         results = []
         for r in replay_plan(view, obj, count=grasps or None):
             results.append(r)
