@@ -94,7 +94,7 @@ class GraspGenerationNode(Node):
                                      "plans from the home pose", low=0.01, high=3600.0)
         if declare(self, "check_reachability", True,
                    "Rank grasps the arm cannot execute last (with check_motion: as grasp_dispatch would plan them "
-                   "from the home pose; without: IK of the grasp and pre-grasp poses)"):
+                   "from the arm's latest state, else home; without: IK of the grasp and pre-grasp poses)"):
             base = declare_pose(self, "base_pose", DEFAULT_BASE_XYZ_RPY,
                                 "Arm base in world_frame: x y z roll pitch yaw (as grasp_dispatch's)")
             reach = ArmReachability(
