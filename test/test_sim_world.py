@@ -74,8 +74,8 @@ def test_sim_world_lifts_the_object_through_grasp_dispatch(probe, launch, cylind
     assert z - z0 >= 0.03
     reply = probe.call(Trigger, "/sim_world/reset", Trigger.Request())  # the scene set again: the object back
     assert reply.success and "object at its start pose" in reply.message, reply.message
-    probe.clear("/afforddex/object_pose")
-    probe.clear("/joint_states")
-    wait_for(lambda: probe.messages("/afforddex/object_pose") and probe.messages("/joint_states"), 10, "states")
-    assert abs(probe.messages("/afforddex/object_pose")[-1].pose.position.z - z0) < 1e-3
-    np.testing.assert_allclose(probe.messages("/joint_states")[-1].position, GEN3_HOME, atol=1e-3)
+    # states published before the reset may still arrive after its reply: wait for the reset ones
+    wait_for(lambda: abs(probe.messages("/afforddex/object_pose")[-1].pose.position.z - z0) < 1e-3, 10,
+             "the object back at its start height")
+    wait_for(lambda: np.allclose(probe.messages("/joint_states")[-1].position, GEN3_HOME, atol=1e-3), 10,
+             "the arm back at home")
