@@ -35,8 +35,9 @@ from afforddex_core.types import DexGrasp
 
 
 # What the ranking asks of the execution module (arm/reachability.py: ArmReachability): given the scene cloud and
-# the arm's measured joints (None: its home pose), a check of each grasp, (world_from_palm (4, 4), hand joints (16,)) -> a verdict with `note` ("" when the arm can
-# execute it, else why not) and `pregrasp_q` (the pre-shape to send with it).
+# the arm's measured joints (None: its home pose), a check of each grasp, (world_from_palm (4, 4), hand joints
+# (16,)) -> a verdict with `note` ("" when the arm can execute it, else why not) and `pregrasp_q` (the pre-shape
+# to send with it).
 class Reachability(Protocol):
     def scene(self, cloud: np.ndarray, arm_q: np.ndarray | None = None) -> Callable[[np.ndarray, np.ndarray], Any]: ...
 

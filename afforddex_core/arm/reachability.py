@@ -3,10 +3,10 @@
 For one scene cloud, `ArmReachability.scene` gives a check of each grasp (palm pose and hand joints) that returns
 a Verdict: "" when the arm can execute it, else why not, and the pre-shape to send with it. With `motion` (the
 default) the check plans the grasp's whole motion as grasp_dispatch does (from the arm's measured joints when
-given, else its home pose, with the hand open: approach, pre-grasp, closing, squeeze, lift) against the table and the cloud, for each pre-shape of
-`pregrasp_fractions` in turn while the approach is what fails (a more open hand passes the object more often:
-on the demo's 32 grasps 11 executable against 5 with the half-closed pre-shape alone); without, it only asks IK
-for the grasp and pre-grasp poses.
+given, else its home pose, with the hand open: approach, pre-grasp, closing, squeeze, lift) against the table and
+the cloud, for each pre-shape of `pregrasp_fractions` in turn while the approach is what fails (a more open hand
+passes the object more often: on the demo's 32 grasps 11 executable against 5 with the half-closed pre-shape
+alone); without, it only asks IK for the grasp and pre-grasp poses.
 """
 
 from __future__ import annotations

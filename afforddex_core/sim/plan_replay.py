@@ -15,7 +15,7 @@ import numpy as np
 
 from afforddex_core.arm.arm_model import ArmModel
 from afforddex_core.arm.collision import Table
-from afforddex_core.arm.grasp_plan import GraspGoal, PlanError
+from afforddex_core.arm.grasp_plan import GraspGoal, GraspPlanner, PlanError
 from afforddex_core.arm.reachability import ArmReachability
 from afforddex_core.sim.execute import execute_grasp
 from afforddex_core.sim.objects import SimObject
@@ -41,6 +41,7 @@ def replay_plan(plan: PlanView, obj: SimObject, arm: ArmModel | None = None, cou
         raise ValueError(f"the twin drives the LEAP Hand's {len(arm.hand)} joints; the plan's grasps have "
                          f"{plan.joints.shape[-1] if plan.joints.ndim == 2 else 0}")
     check = ArmReachability(arm, table=table or Table()).scene(np.asarray(plan.points, dtype=float))
+    planner = GraspPlanner(arm)  # one IK for every grasp, as grasp_dispatch keeps one
     for i in range(len(plan.rotations) if count is None else min(count, len(plan.rotations))):
         pose = np.eye(4)
         pose[:3, :3], pose[:3, 3] = plan.rotations[i], plan.translations[i]
@@ -50,9 +51,8 @@ def replay_plan(plan: PlanView, obj: SimObject, arm: ArmModel | None = None, cou
             yield ReplayedGrasp(i + 1, float(plan.scores[i]), verdict.note)
             continue
         try:
-            run = execute_grasp(Twin(TwinScene(obj, arm)), GraspGoal(pose, joints, verdict.pregrasp_q))
+            run = execute_grasp(Twin(TwinScene(obj, arm)), GraspGoal(pose, joints, verdict.pregrasp_q), planner)
         except PlanError as err:  # the check passed with the same planner: only a scene difference gets here
             yield ReplayedGrasp(i + 1, float(plan.scores[i]), str(err))
             continue
         yield ReplayedGrasp(i + 1, float(plan.scores[i]), "", run.lifted, run.min_rise)
-
