@@ -36,8 +36,8 @@ from afforddex_core.types import DexGrasp
 
 # What the ranking asks of the execution module (arm/reachability.py: ArmReachability): given the scene cloud and
 # the arm's measured joints (None: its home pose), a check of each grasp, (world_from_palm (4, 4), hand joints
-# (16,)) -> a verdict with `note` ("" when the arm can execute it, else why not) and `pregrasp_q` (the pre-shape
-# to send with it).
+# (16,)) -> a verdict with `note` ("" when the arm can execute it, else why not), `pregrasp_q` (the pre-shape
+# to send with it) and, optionally, `kind` (the short reason the result's limitations count failures by).
 class Reachability(Protocol):
     def scene(self, cloud: np.ndarray, arm_q: np.ndarray | None = None) -> Callable[[np.ndarray, np.ndarray], Any]: ...
 
@@ -94,6 +94,7 @@ class PlannedGrasp:
     affordance_contact: float  # mean affordance at the hand's contacts, 0..1
     reachable: bool | None = None  # None: not checked
     execution_note: str = ""  # why the execution check failed ("" when it passed or did not run)
+    execution_kind: str = ""  # its short reason ("out of reach", "hit the table (approach)", ...)
     table_penetration: float = 0.0  # m, deepest hand sphere below the table top (0 without a table)
 
 
@@ -277,9 +278,9 @@ class GraspPlanner:
         lap("rank")
         result.success = True
         result.message = f"{len(result.grasps)} grasps for '{instruction.sentence}'"
-        failed = [g.execution_note for g in result.grasps if g.reachable is False]
+        failed = [g for g in result.grasps if g.reachable is False]
         if failed:
-            kinds = Counter(_failure_kind(note) for note in failed)
+            kinds = Counter(g.execution_kind or "other: " + g.execution_note.split(":", 1)[0] for g in failed)
             result.limitations.append(
                 f"{len(failed)} of {len(result.grasps)} grasps cannot be executed by the arm (ranked last): "
                 + ", ".join(f"{n} {kind}" for kind, n in kinds.most_common()))
@@ -331,17 +332,18 @@ class GraspPlanner:
                        joints[i].cpu().double().numpy())
             u, _, vt = np.linalg.svd(r)  # re-orthonormalise float32 round-off
             r = u @ vt
-            reachable, note, pregrasp = None, "", 0.5 * q
+            reachable, note, kind, pregrasp = None, "", "", 0.5 * q
             if check is not None:
                 pose4 = np.eye(4)
                 pose4[:3, :3], pose4[:3, 3] = r, t
                 verdict = check(pose4, q)
                 reachable, note, pregrasp = not verdict.note, verdict.note, verdict.pregrasp_q
+                kind = getattr(verdict, "kind", "") if note else ""
             score = (float(contact[i]) - (float(depth[i]) + float(table_depth[i])) / cfg.penetration_scale
                      - (0.5 if n_links[i] < cfg.min_contact_links else 0.0) - (1.0 if reachable is False else 0.0))
             grasp = DexGrasp(self.hand.name, r, t, q, self.hand.joint_names)
             out.append(PlannedGrasp(grasp, pregrasp, score, float(depth[i]), float(contact[i]), reachable, note,
-                                    float(table_depth[i])))
+                                    kind, float(table_depth[i])))
         return sorted(out, key=lambda g: (g.reachable is False, -g.score))  # not executable: last, whatever the score
 
     def category_notes(self, instruction: Instruction) -> list[str]:
@@ -356,15 +358,3 @@ class GraspPlanner:
             return [f"'{instruction.category}' was not seen in training ({self.trained_split}): open-set"]
         return []
 
-
-def _failure_kind(note: str) -> str:
-    """A short kind of an execution check's reason, for the result's limitations."""
-    if note.startswith("unreachable") or "reach" in note:
-        return "out of reach"
-    for other in ("table", "scene cloud"):
-        if f"hits the {other}" in note:
-            segment = note.split("collision in the ", 1)[-1].split(" segment", 1)[0]
-            return f"hit the {other} ({segment})"
-    if "flips the arm configuration" in note:
-        return f"flip the arm's configuration ({note.split('the ', 1)[-1].split(' path', 1)[0]})"
-    return "other: " + note.split(":", 1)[0]

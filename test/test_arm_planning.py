@@ -113,6 +113,7 @@ def test_collisions_name_the_segment_and_the_link():
     with pytest.raises(PlanError) as err:
         PLANNER.plan(GraspGoal(palm, np.full(16, 0.3)), np.asarray(ARM.home), np.zeros(16), WORLD)
     assert err.value.segment in PHASES and err.value.link and "hits the table" in str(err.value)
+    assert err.value.kind == f"hit the table ({err.value.segment})"  # the short reason summaries count
 
 
 def test_scene_cloud_blocks_the_arm_but_not_the_grasp_contact():
@@ -211,17 +212,18 @@ def test_the_execution_check_plans_the_motion_and_opens_the_pre_shape_when_the_a
     hand_q = np.array([0, 0.6, 0.6, 0.6] * 3 + [1.2, 0.6, 0.6, 0.6])
     reach = ArmReachability(ARM, ik=IK)
     ok = reach.scene(None)(palm, hand_q)
-    assert ok.note == "" and np.allclose(ok.pregrasp_q, 0.5 * hand_q)
+    assert ok.note == "" and ok.kind == "" and np.allclose(ok.pregrasp_q, 0.5 * hand_q)
     low = palm.copy()
     low[2, 3] = 0.01  # the fingers reach under the table top
     refused = reach.scene(None)(low, np.full(16, 0.3))
-    assert "hits the table" in refused.note and "segment" in refused.note
+    assert "hits the table" in refused.note and "segment" in refused.note and refused.kind.startswith("hit the table (")
     # planned from the arm's measured joints, not from home: an arm whose wrist is in the table cannot start
     sunk = low.copy()
     sunk[2, 3] = -0.01
     in_table = IK.solve(sunk, np.asarray(ARM.home)).q
     from_there = reach.scene(None, in_table)(palm, hand_q)
     assert "approach segment at 0%" in from_there.note and "hits the table" in from_there.note
+    assert from_there.kind == "hit the table (approach)"
     with pytest.raises(ValueError, match="arm_q must be 6"):
         reach.scene(None, np.zeros(5))
 

@@ -79,7 +79,8 @@ def test_grasps_the_arm_cannot_reach_are_ranked_last_and_counted(planner):
     class RightHalf:  # "the arm reaches only the right half", with an open pre-shape
         def scene(self, _cloud, arm_q=None):
             starts.append(arm_q)
-            return lambda pose, q: Verdict("" if pose[1, 3] <= 0 else "unreachable: the left half", 0.0 * q)
+            return lambda pose, q: (Verdict("", 0.0 * q) if pose[1, 3] <= 0
+                                  else Verdict("unreachable: the left half", 0.0 * q, "out of reach"))
 
     planner.reachability = RightHalf()
     measured = np.linspace(-0.5, 0.5, 6)

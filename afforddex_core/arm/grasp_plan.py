@@ -24,11 +24,12 @@ _CONTACT_PHASES = frozenset({"grasp", "squeeze", "lift"})
 
 
 class PlanError(ValueError):
-    """The grasp cannot be executed; the message names the segment and, for collisions, the link."""
+    """The grasp cannot be executed; the message names the segment and, for collisions, the link. `kind` is the
+    short reason for a summary of many failures ("out of reach", "hit the table (approach)", ...)."""
 
-    def __init__(self, message: str, segment: str = "", link: str = "") -> None:
+    def __init__(self, message: str, segment: str = "", link: str = "", kind: str = "invalid input") -> None:
         super().__init__(message)
-        self.segment, self.link = segment, link
+        self.segment, self.link, self.kind = segment, link, kind
 
 
 @dataclass(frozen=True)
@@ -169,7 +170,7 @@ class GraspPlanner:
         if at_pre is not None:  # every way there ends in it: refuse before any path's IK or checks
             hit = at_pre[1]
             raise PlanError(f"collision in the approach segment at the pre-grasp pose: link '{hit.link}' hits the "
-                            f"{hit.other}", "approach", hit.link)
+                            f"{hit.other}", "approach", hit.link, f"hit the {hit.other} (approach)")
         first_error: PlanError | None = None
         for rise in (0.0, 0.15, 0.3):
             if rise == 0.0:
@@ -188,7 +189,8 @@ class GraspPlanner:
                 return waypoints
             except PlanError as err:
                 first_error = first_error or err
-        raise first_error or PlanError("approach segment: no collision-free path", "approach")
+        raise first_error or PlanError("approach segment: no collision-free path", "approach",
+                                       kind="no collision-free path (approach)")
 
     def _measured_start(self, arm_q: np.ndarray, hand_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The measured state, brought inside the limits: a squeeze against an object or a sensor can
@@ -202,7 +204,7 @@ class GraspPlanner:
             if np.any(past > tol):
                 bad = {group.names[i]: round(float(past[i]), 3) for i in np.flatnonzero(past > tol)}
                 raise PlanError(f"the measured {what} state is past its joint limits by more than {tol} rad "
-                                f"(rad past): {bad}", "approach")
+                                f"(rad past): {bad}", "approach", kind="start past the joint limits")
         return np.clip(arm_q, arm.lower, arm.upper), np.clip(hand_q, hand.lower, hand.upper)
 
     def _hand_within_limits(self, q: np.ndarray, what: str) -> np.ndarray:
@@ -212,13 +214,13 @@ class GraspPlanner:
             raise PlanError(f"{what} hand joints must be {len(hand)} finite values, got shape {q.shape}")
         if np.any(q < hand.lower - 1e-6) or np.any(q > hand.upper + 1e-6):
             bad = [hand.names[i] for i in np.flatnonzero((q < hand.lower - 1e-6) | (q > hand.upper + 1e-6))]
-            raise PlanError(f"{what} hand joints outside their limits: {bad}")
+            raise PlanError(f"{what} hand joints outside their limits: {bad}", kind="hand joints outside their limits")
         return np.clip(q, hand.lower, hand.upper)
 
     def _solve(self, world_from_palm: np.ndarray, near: np.ndarray, segment: str, what: str) -> np.ndarray:
         result = self.ik.solve(world_from_palm, near)
         if not result.solved:
-            raise PlanError(f"unreachable: {what} ({segment} segment): {result.reason}", segment)
+            raise PlanError(f"unreachable: {what} ({segment} segment): {result.reason}", segment, kind="out of reach")
         return result.q
 
     def _cartesian(self, start: np.ndarray, end: np.ndarray, q_start: np.ndarray, segment: str
@@ -233,7 +235,8 @@ class GraspPlanner:
             q = self._solve(pose, out[-1][0], segment, f"the {segment} path at {100 * f:.0f}%")
             if np.max(np.abs(q - out[-1][0])) > 0.5:
                 raise PlanError(f"the {segment} path flips the arm configuration at {100 * f:.0f}% "
-                                f"(joint jump {np.max(np.abs(q - out[-1][0])):.2f} rad)", segment)
+                                f"(joint jump {np.max(np.abs(q - out[-1][0])):.2f} rad)", segment,
+                                kind=f"flip the arm's configuration ({segment})")
             out.append((q, f))
         return out
 
@@ -246,7 +249,8 @@ class GraspPlanner:
         if np.any(bad):
             names = arm.names + hand.names
             raise PlanError(f"{phase} segment: joints outside their limits: "
-                            f"{sorted({names[j] for j in np.flatnonzero(bad.any(axis=0))})}", phase)
+                            f"{sorted({names[j] for j in np.flatnonzero(bad.any(axis=0))})}", phase,
+                            kind=f"joint limits ({phase})")
         minimum = {"pregrasp": o.pregrasp_hold_s, "squeeze": o.squeeze_min_s}.get(phase, 0.1)
         return time_parameterize(np.clip(waypoints, lower, upper), vmax, amax, lower, upper, dt=o.dt,
                                  min_duration=minimum)
@@ -260,7 +264,8 @@ class GraspPlanner:
             if found is not None:
                 i, hit = found
                 raise PlanError(f"collision in the {seg.phase} segment at {100 * progress[i]:.0f}%: link "
-                                f"'{hit.link}' hits the {hit.other}", seg.phase, hit.link)
+                                f"'{hit.link}' hits the {hit.other}", seg.phase, hit.link,
+                                f"hit the {hit.other} ({seg.phase})")
 
     @staticmethod
     def _check_samples(path: TimedPath, step: float) -> tuple[np.ndarray, np.ndarray]:

@@ -46,6 +46,7 @@ class _RememberingIk:
 class Verdict:
     note: str  # "" when the arm can execute the grasp, else why not
     pregrasp_q: np.ndarray  # (16,) the pre-shape it was checked with (for a failed grasp: the first tried)
+    kind: str = ""  # the short reason, for a summary of many failures ("out of reach", "hit the table (lift)")
 
 
 GraspCheck = Callable[[np.ndarray, np.ndarray], Verdict]  # (world_from_palm (4, 4), hand joints (16,)) -> verdict
@@ -85,8 +86,9 @@ class ArmReachability:
         if start.shape != (len(self.arm.arm),) or not np.all(np.isfinite(start)):
             raise ValueError(f"arm_q must be {len(self.arm.arm)} finite joint values, got {np.shape(arm_q)}")
         if not self.motion:
-            return lambda palm, hand_q: Verdict("" if self(palm) else "out of the arm's reach",
-                                                fractions[0] * np.asarray(hand_q, dtype=float))
+            return lambda palm, hand_q: (Verdict("", fractions[0] * np.asarray(hand_q, dtype=float)) if self(palm)
+                                         else Verdict("out of the arm's reach",
+                                                      fractions[0] * np.asarray(hand_q, dtype=float), "out of reach"))
         world = CollisionWorld(self.arm.description, self.table, cloud=cloud)
         open_hand = np.zeros(len(self.arm.hand))
 
@@ -99,7 +101,7 @@ class ArmReachability:
                     self._planner.plan(GraspGoal(palm, grasp, f * grasp), start, open_hand, world)
                     return Verdict("", f * grasp)
                 except PlanError as err:
-                    first = first or Verdict(str(err), f * grasp)
+                    first = first or Verdict(str(err), f * grasp, err.kind)
                     if err.segment != "approach" or "collision" not in str(err):
                         break  # another pre-shape changes only the approach's sweep
             return first
