@@ -240,3 +240,29 @@ def test_the_execution_check_plans_the_motion_and_opens_the_pre_shape_when_the_a
     assert opened.note == "" and np.max(opened.pregrasp_q / np.maximum(hand_q, 1e-9)) < 0.5
     with pytest.raises(ValueError, match="pregrasp_fractions"):
         ArmReachability(ARM, ik=IK, pregrasp_fractions=(1.5,)).scene(None)
+
+
+def test_the_ik_only_check_seeds_from_the_measured_joints_and_says_why_it_refuses():
+    from afforddex_core.arm.reachability import ArmReachability
+
+    seeds = []
+
+    class RecordingIk:  # the real IK, recording where each solve starts
+        arm = ARM
+
+        def solve(self, world_from_palm, q_current=None):
+            seeds.append(None if q_current is None else np.asarray(q_current).copy())
+            return IK.solve(world_from_palm, q_current)
+
+    palm = np.eye(4)
+    palm[:3, :3] = np.stack([[0, -1.0, 0], [0, 0, 1.0], [-1.0, 0, 0]], axis=1)
+    palm[:3, 3] = (-0.075, 0.035, 0.125)
+    measured = np.asarray(ARM.home) + 0.05
+    check = ArmReachability(ARM, ik=RecordingIk(), motion=False).scene(None, measured)
+    ok = check(palm, np.full(16, 0.4))
+    assert ok.note == "" and ok.kind == "" and np.allclose(ok.pregrasp_q, 0.2)
+    assert np.allclose(seeds[0], measured)  # the pre-grasp from where the arm is, not from home
+    far = palm.copy()
+    far[:3, 3] = (1.5, 0.0, 0.3)
+    refused = check(far, np.full(16, 0.4))
+    assert refused.note == "out of the arm's reach" and refused.kind == "out of reach"

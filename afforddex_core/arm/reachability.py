@@ -6,7 +6,7 @@ default) the check plans the grasp's whole motion as grasp_dispatch does (from t
 given, else its home pose, with the hand open: approach, pre-grasp, closing, squeeze, lift) against the table and
 the cloud, for each pre-shape of `pregrasp_fractions` in turn while the approach is what fails (a more open hand
 passes the object more often: on the demo's 32 grasps 11 executable against 5 with the half-closed pre-shape
-alone); without, it only asks IK for the grasp and pre-grasp poses.
+alone); without, it only asks IK for the grasp and pre-grasp poses (seeded from the same start).
 """
 
 from __future__ import annotations
@@ -70,10 +70,11 @@ class ArmReachability:
         self._remembering = _RememberingIk(self.ik)
         self._planner = GraspPlanner(self.arm, self._remembering, PlanOptions(approach_distance=self.approach_distance))
 
-    def __call__(self, world_from_palm: np.ndarray) -> bool:
-        """True when IK reaches the pre-grasp pose from home and the grasp pose from there."""
+    def __call__(self, world_from_palm: np.ndarray, arm_q: np.ndarray | None = None) -> bool:
+        """True when IK reaches the pre-grasp pose from the arm joints `arm_q` (None: home) and the grasp pose
+        from there."""
         palm = np.asarray(world_from_palm, dtype=float)
-        pre = self.ik.solve(pregrasp_palm(palm, self.approach_distance))
+        pre = self.ik.solve(pregrasp_palm(palm, self.approach_distance), arm_q)
         return bool(pre.solved and self.ik.solve(palm, pre.q).solved)
 
     def scene(self, cloud: np.ndarray | None, arm_q: np.ndarray | None = None) -> GraspCheck:
@@ -86,9 +87,13 @@ class ArmReachability:
         if start.shape != (len(self.arm.arm),) or not np.all(np.isfinite(start)):
             raise ValueError(f"arm_q must be {len(self.arm.arm)} finite joint values, got {np.shape(arm_q)}")
         if not self.motion:
-            return lambda palm, hand_q: (Verdict("", fractions[0] * np.asarray(hand_q, dtype=float)) if self(palm)
-                                         else Verdict("out of the arm's reach",
-                                                      fractions[0] * np.asarray(hand_q, dtype=float), "out of reach"))
+            def reach_only(world_from_palm: np.ndarray, hand_q: np.ndarray) -> Verdict:
+                pre_shape = fractions[0] * np.asarray(hand_q, dtype=float)
+                if self(world_from_palm, start):
+                    return Verdict("", pre_shape)
+                return Verdict("out of the arm's reach", pre_shape, "out of reach")
+
+            return reach_only
         world = CollisionWorld(self.arm.description, self.table, cloud=cloud)
         open_hand = np.zeros(len(self.arm.hand))
 
