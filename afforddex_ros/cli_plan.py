@@ -112,7 +112,8 @@ def plan(
             "joint_names": list(g.grasp.joint_names), "joint_positions": g.grasp.joints.tolist(),
             "pregrasp_joint_positions": g.pregrasp_joints.tolist(), "score": g.score,
             "max_penetration": g.max_penetration, "affordance_contact": g.affordance_contact,
-            "executable": g.reachable, "execution_note": g.execution_note}
+            "executable": g.reachable, "execution_note": g.execution_note,
+            "execution_kind": g.execution_kind}
             for g in result.grasps], indent=1))
         typer.echo(f"wrote {json_out}")
 

@@ -94,4 +94,5 @@ def test_grasps_the_arm_cannot_reach_are_ranked_last_and_counted(planner):
     assert (f"{len(left)} of 6 grasps cannot be executed by the arm (ranked last): {len(left)} out of reach"
             in checked.limitations)
     assert all(g.execution_note == ("" if g.reachable else "unreachable: the left half") for g in checked.grasps)
+    assert all(g.execution_kind == ("" if g.reachable else "out of reach") for g in checked.grasps)
     assert all(np.all(g.pregrasp_joints == 0.0) for g in checked.grasps)  # the execution check's pre-shape
