@@ -21,7 +21,6 @@ from torch import nn
 
 from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
-from afforddex_core.affordance.part_affinity import part_affinity_loss
 from afforddex_core.affordance.subsets import predict_on_subsets
 from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
@@ -54,8 +53,6 @@ class AFMConfig:
     smoothing_neighbours: int = 0
     # sample(): the one-step mean map from the noise at t = 0 instead of `steps` Euler steps (module doc)
     mean_map: bool = False
-    # training only: the width of the part-affinity head on the scene features (part_affinity.py); 0 = none
-    affinity_dim: int = 0
 
     @property
     def calibration(self) -> MapCalibration:
@@ -78,7 +75,6 @@ class AffordanceFlow(nn.Module):
         self.time = TimeEmbedding(cfg.dim)
         self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads)
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
-        self.affinity = nn.Linear(c, cfg.affinity_dim) if cfg.affinity_dim else None
 
     def sentence_for(self, sentence: str, category: str | None) -> str:
         """The sentence as this AFM was trained to read it: with the category masked for a masked AFM."""
@@ -118,25 +114,12 @@ class AffordanceFlow(nn.Module):
     def loss(self, points: torch.Tensor, affordance: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
              generator: torch.Generator | None = None, normals: torch.Tensor | None = None) -> torch.Tensor:
         """The flow-matching L2 loss of a batch: points (B, N, 3), affordance (B, N) in [0, 1]."""
-        return self.loss_terms(points, affordance, text, direction, generator, normals)["flow"]
-
-    def loss_terms(self, points: torch.Tensor, affordance: torch.Tensor, text: torch.Tensor,
-                   direction: torch.Tensor, generator: torch.Generator | None = None,
-                   normals: torch.Tensor | None = None, part_labels: torch.Tensor | None = None
-                   ) -> dict[str, torch.Tensor]:
-        """{"flow": the flow-matching loss} and, given per-point part labels (B, N) and an affinity head,
-        "part_affinity": the auxiliary loss of the scene features (part_affinity.py)."""
         local, scene = self.encode_scene(points, normals)
         x1 = 2.0 * affordance - 1.0
         x0 = torch.randn(x1.shape, generator=generator, device=x1.device, dtype=x1.dtype)
         t = sample_times(x1.shape[0], x1.device, generator)
         v = self.velocity(local, scene, interpolate(x0, x1, t), t, text, direction)
-        terms = {"flow": ((v - velocity_target(x0, x1)) ** 2).mean()}
-        if part_labels is not None:
-            if self.affinity is None:
-                raise ValueError("this AFM has no part-affinity head (AFMConfig.affinity_dim is 0)")
-            terms["part_affinity"] = part_affinity_loss(self.affinity(scene), part_labels, generator=generator)
-        return terms
+        return ((v - velocity_target(x0, x1)) ** 2).mean()
 
     @torch.no_grad()
     def sample(self, points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor, steps: int | None = None,

@@ -27,8 +27,6 @@ def write_card(run: Path, command: str) -> Path:
         kind += " (the category named 'the object' in its sentences)"
     if cfg.get("augment"):
         kind += " (training clouds turned and stretched at random)"
-    if cfg.get("part_affinity"):
-        kind += f" (trained with a part-affinity loss, weight {cfg['part_affinity']:g})"
     if cfg.get("penetration_loss"):
         kind += f" (trained with a penetration loss, weight {cfg['penetration_loss']:g})"
     lines = [f"# {kind}: {run.name}", "",

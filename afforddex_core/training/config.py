@@ -34,7 +34,6 @@ class TrainConfig:
     normals: bool = False  # AFM only: the cloud's normals as PointNet++ point features
     mask_category: bool = False  # AFM only: sentences with the category named "the object"
     augment: bool = False  # AFM only: training clouds turned and stretched at random (shape_augment.py)
-    part_affinity: float = 0.0  # AFM only: weight of the auxiliary part-affinity loss (part_affinity.py; 0 = none)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
     hand: str = "leap_right"
     seed: int = 0
@@ -55,10 +54,8 @@ class TrainConfig:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         if self.model != "gfm" and (self.objective != "flow" or self.penetration_loss or not self.use_affordance):
             raise ValueError("objective, penetration_loss and use_affordance are GFM options")
-        if self.model != "afm" and (self.normals or self.mask_category or self.augment or self.part_affinity):
-            raise ValueError("normals, mask_category, augment and part_affinity are AFM options")
-        if not self.part_affinity >= 0:
-            raise ValueError(f"part_affinity must be >= 0, got {self.part_affinity}")
+        if self.model != "afm" and (self.normals or self.mask_category or self.augment):
+            raise ValueError("normals, mask_category and augment are AFM options")
         if self.model == "evaluator" and self.target != "affordance":
             raise ValueError("target is an AFM and GFM option")
         if not self.penetration_loss >= 0:

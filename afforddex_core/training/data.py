@@ -1,7 +1,7 @@
 """Training items for AFM and GFM from a rebuilt scene directory, split by objects.
 
 AFM items: a random subset of `points` scene points (fixed per item for validation), the sentence, the
-direction one-hot, the group's affordance and the points' part labels (part_affinity.py) there. GFM items: `points` evenly strided points of the
+direction one-hot and the group's affordance there. GFM items: `points` evenly strided points of the
 whole scene cloud (object and support, as the planner sees a fused cloud), the group's affordance on
 them, the sentence, the direction and the grasp. The validation set is the split's test objects of
 seen categories; the unseen categories' objects are never loaded in training.
@@ -18,7 +18,6 @@ import torch
 from torch.utils.data import Dataset
 
 from afforddex_core.affordance.category_mask import mask_category
-from afforddex_core.affordance.part_affinity import point_part_labels
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
 from afforddex_core.training.shape_augment import ShapeAugment
@@ -119,10 +118,8 @@ class AffordanceItems(_Scenes):
         points, normals = z["points"][pick], z["normals"][pick]
         if self.augment is not None:
             points, normals = self.augment(points, normals, rng)
-        labels = point_part_labels(z["part_label"][pick], z["object_label"][pick])
         return {"points": torch.from_numpy(points), "normals": torch.from_numpy(normals),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
-                "part_labels": torch.from_numpy(labels),
                 "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}
 
 

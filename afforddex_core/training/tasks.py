@@ -58,23 +58,17 @@ class Task:
         return self.sentences(batch["text"]).to(device)
 
 
-AFFINITY_DIM = 32  # width of the part-affinity head (training only)
-
-
 class AFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
         self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals,
-                                              mask_category=cfg.mask_category,
-                                              affinity_dim=AFFINITY_DIM if cfg.part_affinity else 0))
+                                                    mask_category=cfg.mask_category))
 
     def loss(self, batch, model, generator):
         dev = next(model.parameters()).device
-        labels = batch["part_labels"].to(dev) if self.cfg.part_affinity else None
-        terms = model.loss_terms(batch["points"].to(dev), batch["affordance"].to(dev), self._text(batch, dev),
-                                 batch["direction"].to(dev), generator, batch["normals"].to(dev), labels)
-        terms["total"] = terms["flow"] + self.cfg.part_affinity * terms.get("part_affinity", 0.0)
-        return terms
+        loss = model.loss(batch["points"].to(dev), batch["affordance"].to(dev), self._text(batch, dev),
+                          batch["direction"].to(dev), generator, batch["normals"].to(dev))
+        return {"total": loss}
 
     def validate(self, batch, generator):
         dev = next(self.model.parameters()).device
