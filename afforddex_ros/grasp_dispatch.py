@@ -32,7 +32,7 @@ from afforddex_core.arm.monitor import ExecutionMonitor, MonitorConfig
 from afforddex_core.robots.leap_hand import model_to_driver
 from afforddex_msgs.action import ExecuteGrasp
 from afforddex_ros.action_client import ThreadSafeActionClient
-from afforddex_ros.conversions import s_to_duration, time_to_s
+from afforddex_ros.conversions import named_joint_values, s_to_duration, time_to_s
 from afforddex_ros.grasp_msgs import GraspMessageError, goal_from_msg
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare, declare_pose, float_list
@@ -289,10 +289,9 @@ class GraspDispatch(Node):
         q, stamp = self._arm_positions(arm_msg)
         if q is None:
             return stop_s
-        names = list(arm_msg.name)
         try:
-            v = np.array([arm_msg.velocity[names.index(n)] for n in self.arm.arm.names], dtype=float)
-        except (ValueError, IndexError):
+            v = named_joint_values(arm_msg, self.arm.arm.names, "velocity")
+        except ValueError:
             v = np.zeros_like(q)
         age = max(0.0, self._now() - stamp)
         q_stop = np.clip(q + v * (age + 0.5 * stop_s), self.arm.arm.lower, self.arm.arm.upper)
@@ -348,20 +347,18 @@ class GraspDispatch(Node):
     def _arm_positions(self, msg) -> tuple[np.ndarray | None, float | None]:
         if msg is None:
             return None, None
-        names = list(msg.name)
         try:
-            q = np.array([msg.position[names.index(n)] for n in self.arm.arm.names], dtype=float)
-        except (ValueError, IndexError):
+            q = named_joint_values(msg, self.arm.arm.names)
+        except ValueError:
             return None, None
         # the state's stamp on the dispatcher's monotonic clock: ROS time now minus its age
         age = self.get_clock().now().nanoseconds * 1e-9 - time_to_s(msg.header.stamp)
         return q, self._now() - max(0.0, age)
 
     def _hand_positions(self, msg) -> np.ndarray:
-        names = list(msg.name)
         try:
-            return np.array([msg.position[names.index(n)] for n in self.arm.hand.names], dtype=float)
-        except (ValueError, IndexError) as err:
+            return named_joint_values(msg, self.arm.hand.names)
+        except ValueError as err:
             raise RuntimeError(f"hand state lacks the LEAP joints ({err})") from err
 
     def _judge_lift(self, z0: float | None) -> tuple[bool, str]:

@@ -34,6 +34,7 @@ from afforddex_core.arm.collision import Table
 from afforddex_core.arm.reachability import ArmReachability
 from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError, PlanResult, Stopwatch
 from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
+from afforddex_ros.conversions import named_joint_values
 from afforddex_ros.instruction_conversions import instruction_from_msg, instruction_to_msg, optional_image
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare, declare_pose
@@ -162,10 +163,9 @@ class GraspGenerationNode(Node):
             notes.append(f"no arm state within {self.arm_state_age:g} s on {self.arm_topic}: the execution check "
                          "planned from the home pose")
             return None
-        names = list(state[0].name)
         try:
-            q = np.array([state[0].position[names.index(n)] for n in self.arm_names], dtype=float)
-        except (ValueError, IndexError):
+            q = named_joint_values(state[0], self.arm_names)
+        except ValueError:
             notes.append(f"the arm state on {self.arm_topic} lacks the Gen3 joints: the execution check planned "
                          "from the home pose")
             return None

@@ -65,3 +65,16 @@ def test_leap_driver_round_trip_in_motor_order():
 def test_bad_grasps_are_refused(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_named_joint_values_follow_the_asked_order_and_refuse_what_is_missing():
+    from sensor_msgs.msg import JointState
+
+    from afforddex_ros.conversions import named_joint_values
+
+    msg = JointState(name=["b", "a", "c"], position=[2.0, 1.0, 3.0], velocity=[0.2])
+    assert named_joint_values(msg, ["a", "b", "c"]).tolist() == [1.0, 2.0, 3.0]
+    with pytest.raises(ValueError, match="position lacks joints"):
+        named_joint_values(msg, ["a", "d"])
+    with pytest.raises(ValueError, match="velocity lacks joints"):
+        named_joint_values(msg, ["a"], "velocity")  # "a" is second; one velocity only
