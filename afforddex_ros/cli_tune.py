@@ -90,6 +90,8 @@ def calibrate_afm(
     neighbours: int = typer.Option(None, min=0, help="smoothing over this many nearest points (0: none)"),
     mean_map: bool = typer.Option(None, "--mean-map/--flow-samples", help="the one-step mean map or the Euler "
                                   "samples (overrides the tuning's)"),
+    otsu: bool = typer.Option(None, "--otsu/--fixed-level", help="each map's own Otsu level becomes 0.5 (--level "
+                              "then only for a map with one value), or one level for every map"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
     from afforddex_core.training.calibrated_file import InferenceSettings, write_calibrated
@@ -106,7 +108,7 @@ def calibrate_afm(
         settings = InferenceSettings(temperature if temperature is not None else best.get("temperature"),
                                      level if level is not None else best.get("level"),
                                      neighbours if neighbours is not None else best.get("neighbours"), chosen_on,
-                                     mean_map if mean_map is not None else tuning_sampler)
+                                     mean_map if mean_map is not None else tuning_sampler, otsu)
         state = write_calibrated(afm, settings, out)
     except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
         typer.echo(f"error: {e}", err=True)
@@ -114,8 +116,9 @@ def calibrate_afm(
     card = write_calibrated_card(out, state, " ".join(["afforddex", *sys.argv[1:]]))
     c = state["calibration"]
     sampler = "one-step mean map" if c["mean_map"] else "flow samples"
-    typer.echo(f"wrote {out} (temperature {c['temperature']:g}, {c['neighbours']} neighbours, level "
-               f"{c['level']:g}, {sampler}) and {card}")
+    level = f"each map's Otsu level (constant maps: {c['level']:g})" if c["otsu"] else f"level {c['level']:g}"
+    typer.echo(f"wrote {out} (temperature {c['temperature']:g}, {c['neighbours']} neighbours, {level}, {sampler}) "
+               f"and {card}")
 
 
 def calibrate_gfm(

@@ -51,12 +51,13 @@ class AFMConfig:
     # leave it unchanged
     calibration_level: float = 0.5
     smoothing_neighbours: int = 0
+    otsu_level: bool = False  # each map's own Otsu level becomes 0.5 (calibration_level only for a constant map)
     # sample(): the one-step mean map from the noise at t = 0 instead of `steps` Euler steps (module doc)
     mean_map: bool = False
 
     @property
     def calibration(self) -> MapCalibration:
-        return MapCalibration(self.calibration_level, self.smoothing_neighbours)
+        return MapCalibration(self.calibration_level, self.smoothing_neighbours, self.otsu_level)
 
     def to_dict(self) -> dict:
         return asdict(self)

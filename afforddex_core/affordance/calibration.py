@@ -1,5 +1,6 @@
 """Calibration of AFM maps: optional smoothing over each point's nearest neighbours, then a monotone
-piecewise-linear map in [0, 1] that sends a chosen raw level to 0.5.
+piecewise-linear map in [0, 1] that sends a raw level to 0.5: one chosen level for every map, or each map's own
+Otsu level (the cut that best splits its values into two classes, `otsu_levels`).
 
 The averaged subset maps (subsets.py) are smoother and less confident than one flow sample, so the level
 that best separates affordance from the rest need not be 0.5. Both settings are chosen on categories the
@@ -21,6 +22,7 @@ from scipy.spatial import cKDTree
 class MapCalibration:
     level: float = 0.5  # the raw value that becomes 0.5
     neighbours: int = 0  # smoothing: each point's value the mean over its k nearest points (0 or 1: none)
+    otsu: bool = False  # each map's own Otsu level instead of `level` (`level` stays for a constant map)
 
     def __post_init__(self) -> None:
         if not 0.0 < self.level < 1.0:
@@ -30,7 +32,12 @@ class MapCalibration:
 
     @property
     def identity(self) -> bool:
-        return self.level == 0.5 and self.neighbours <= 1
+        return self.level == 0.5 and self.neighbours <= 1 and not self.otsu
+
+    def words(self) -> str:
+        """The calibration in words, for cards and reports."""
+        level = f"each map's Otsu level (a constant map's: {self.level:g})" if self.otsu else f"raw level {self.level:g}"
+        return f"smoothing over {self.neighbours} nearest points, {level} -> 0.5"
 
 
 def smooth(maps: torch.Tensor, points: torch.Tensor, neighbours: int) -> torch.Tensor:
@@ -43,9 +50,30 @@ def smooth(maps: torch.Tensor, points: torch.Tensor, neighbours: int) -> torch.T
     return torch.gather(maps, 1, index).view(*maps.shape, k).mean(dim=-1)
 
 
-def rescale(maps: torch.Tensor, level: float) -> torch.Tensor:
-    """Monotone, piecewise linear on [0, level] and [level, 1]: 0 -> 0, level -> 0.5, 1 -> 1."""
-    if level == 0.5:
+def otsu_levels(maps: torch.Tensor, fallback: float = 0.5, bins: int = 64) -> torch.Tensor:
+    """(B, 1) Otsu level of each of the (B, N) maps: of the cuts between `bins` equal bins over the map's own
+    range, the one with the largest between-class variance; `fallback` for a map with one value."""
+    lo, hi = maps.amin(dim=1, keepdim=True), maps.amax(dim=1, keepdim=True)
+    span = hi - lo
+    flat = span[:, 0] <= 1e-6
+    safe = torch.where(flat[:, None], torch.ones_like(span), span)
+    index = ((maps - lo) / safe * bins).long().clamp(0, bins - 1)
+    counts = torch.zeros(maps.shape[0], bins, dtype=maps.dtype, device=maps.device).scatter_add_(1, index, torch.ones_like(maps))
+    centres = (torch.arange(bins, dtype=maps.dtype, device=maps.device) + 0.5) / bins
+    w0 = counts.cumsum(dim=1)[:, :-1]  # points below the cut after bin i
+    s0 = (counts * centres).cumsum(dim=1)[:, :-1]
+    n, total = counts.sum(dim=1, keepdim=True), (counts * centres).sum(dim=1, keepdim=True)
+    w1 = n - w0
+    between = w0 * w1 * (s0 / w0.clamp_min(1) - (total - s0) / w1.clamp_min(1)) ** 2
+    cut = (between.argmax(dim=1, keepdim=True) + 1).to(maps.dtype) / bins
+    level = (lo + cut * span).clamp(1e-3, 1.0 - 1e-3)
+    return torch.where(flat[:, None], torch.full_like(level, fallback), level)
+
+
+def rescale(maps: torch.Tensor, level: float | torch.Tensor) -> torch.Tensor:
+    """Monotone, piecewise linear on [0, level] and [level, 1]: 0 -> 0, level -> 0.5, 1 -> 1. `level` is one
+    number or one per map, (B, 1)."""
+    if isinstance(level, float) and level == 0.5:
         return maps
     low = 0.5 * maps / level
     high = 0.5 + 0.5 * (maps - level) / (1.0 - level)
@@ -56,4 +84,5 @@ def calibrate(maps: torch.Tensor, points: torch.Tensor, cal: MapCalibration) -> 
     """Calibrated (B, N) maps of clouds (B, N, 3)."""
     if cal.identity:
         return maps
-    return rescale(smooth(maps, points, cal.neighbours), cal.level)
+    smoothed = smooth(maps, points, cal.neighbours)
+    return rescale(smoothed, otsu_levels(smoothed, cal.level) if cal.otsu else cal.level)

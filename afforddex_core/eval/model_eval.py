@@ -195,8 +195,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
                                  for n, net in nets.items()},
             "afm_inference": f"{afm.cfg.subsets} random {afm.cfg.subset_points}-point subsets, averaged"
                              + ("" if afm.cfg.calibration.identity else
-                                f"; calibrated: mean over {afm.cfg.smoothing_neighbours} nearest points, raw level "
-                                f"{afm.cfg.calibration_level:g} -> 0.5"),
+                                f"; calibrated: {afm.cfg.calibration.words()}"),
             "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
             "point_iou_by_category": iou_by_key([c for c, _ in map_groups], ious, part_ious),
             "point_iou_by_part": iou_by_key([f"{c}/{p}" for c, p in map_groups], ious, part_ious),

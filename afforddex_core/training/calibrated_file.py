@@ -23,6 +23,7 @@ class InferenceSettings:
     neighbours: int | None = None
     chosen_on: str = ""  # what the settings were chosen on (a tuning JSON, a split), for the card
     mean_map: bool | None = None  # the one-step mean map (AFMConfig.mean_map); None: keep the source's
+    otsu: bool | None = None  # each map's Otsu level (AFMConfig.otsu_level); None: keep the source's
 
 
 def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
@@ -50,11 +51,14 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
         cfg["smoothing_neighbours"] = int(settings.neighbours)
     if settings.mean_map is not None:
         cfg["mean_map"] = bool(settings.mean_map)
+    if settings.otsu is not None:
+        cfg["otsu_level"] = bool(settings.otsu)
     MapCalibration(cfg.get("calibration_level", 0.5), cfg.get("smoothing_neighbours", 0))  # refuses bad values
     state["model_config"] = cfg
     state["calibration"] = {"source": source_path, "chosen_on": settings.chosen_on,
                             "temperature": cfg.get("temperature"), "level": cfg.get("calibration_level", 0.5),
-                            "neighbours": cfg.get("smoothing_neighbours", 0), "mean_map": cfg.get("mean_map", False)}
+                            "neighbours": cfg.get("smoothing_neighbours", 0), "mean_map": cfg.get("mean_map", False),
+                            "otsu": cfg.get("otsu_level", False)}
     return state
 
 

@@ -6,6 +6,7 @@ import csv
 from collections.abc import Sequence
 from pathlib import Path
 
+from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.training import checkpoint
 
 
@@ -75,8 +76,9 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
              f"seed {cfg['seed']}, split `{cfg['split']}`, data sha1 `{state['data_hash'][:12]}`, normals "
              f"{bool(cfg.get('normals'))}, category masked {bool(cfg.get('mask_category'))})",
              f"- maps: {'the one-step mean map at t = 0' if cal.get('mean_map') else 'Euler flow samples'}; "
-             f"starting-noise temperature {cal['temperature']:g}; map calibration: smoothing over "
-             f"{cal['neighbours']} nearest points, raw level {cal['level']:g} -> 0.5 (affordance/calibration.py)",
+             f"starting-noise temperature {cal['temperature']:g}; map calibration: "
+             f"{MapCalibration(cal['level'], cal['neighbours'], cal.get('otsu', False)).words()} "
+             "(affordance/calibration.py)",
              f"- settings chosen on: {cal['chosen_on'] or 'given by hand'}",
              f"- command: `{command}`",
              f"- training time of the weights: {float(state.get('seconds', 0.0)) / 60:.1f} min",
