@@ -43,6 +43,8 @@ def tune_afm(
     seed: int = typer.Option(0),
     mean_map: bool = typer.Option(False, "--mean-map", help="score the one-step mean maps (one network pass from "
                                   "the noise) instead of the Euler samples"),
+    otsu: bool = typer.Option(True, "--otsu/--no-otsu", help="also score each map's own Otsu level after each "
+                              "smoothing"),
     out: Path = typer.Option(None, help="also write every setting's score as JSON here"),
 ) -> None:
     """Score AFM inference settings (temperature, map smoothing and calibration level) by Point IoU on a split's
@@ -53,7 +55,7 @@ def tune_afm(
         ks = tuple(int(k) for k in _floats(neighbours, "--neighbours"))
         cfg = TuneConfig(data=str(data), split=split, objects=objects, stride=stride,
                          temperatures=_floats(temperatures, "--temperatures"), levels=_floats(levels, "--levels"),
-                         neighbours=ks, seed=seed, mean_map=mean_map)
+                         neighbours=ks, seed=seed, mean_map=mean_map, otsu=otsu)
         if any(not 0.0 < lv < 1.0 for lv in cfg.levels) or any(k < 0 for k in ks) or any(t < 0 for t in cfg.temperatures):
             raise ValueError("levels must lie in (0, 1), neighbours and temperatures be >= 0")
         result = tune(cfg, afm, log=typer.echo)
@@ -108,7 +110,8 @@ def calibrate_afm(
         settings = InferenceSettings(temperature if temperature is not None else best.get("temperature"),
                                      level if level is not None else best.get("level"),
                                      neighbours if neighbours is not None else best.get("neighbours"), chosen_on,
-                                     mean_map if mean_map is not None else tuning_sampler, otsu)
+                                     mean_map if mean_map is not None else tuning_sampler,
+                                     otsu if otsu is not None else (bool(best.get("otsu", False)) if best else None))
         state = write_calibrated(afm, settings, out)
     except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
         typer.echo(f"error: {e}", err=True)

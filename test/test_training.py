@@ -254,7 +254,9 @@ def test_tune_afm_scores_settings_on_real_scenes_and_calibrate_afm_applies_the_b
     result = json.loads((tmp_path / "t.json").read_text())
     rows = result["rows"]
     assert result["scenes"] > 0 and result["maps"] >= result["scenes"]
-    assert len(rows) == 2 * 3 * 2  # temperatures x levels (with the AFM's own 0.5) x neighbours
+    assert len(rows) == 2 * (3 + 1) * 2  # temperatures x (levels with the AFM's own 0.5, and Otsu's) x neighbours
+    otsu = [r for r in rows if r["otsu"]]
+    assert len(otsu) == 4 and all(r["level"] == 0.5 for r in otsu)  # a constant map's level: the AFM's own
     assert rows == sorted(rows, key=lambda r: -r["point_iou"]) and result["best"] == rows[0]
     assert all(0.0 <= r["point_iou"] <= 1.0 for r in rows)
     own = result["own_settings"]
@@ -264,13 +266,15 @@ def test_tune_afm_scores_settings_on_real_scenes_and_calibrate_afm_applies_the_b
     assert run.exit_code == 0, run.output
     cfg = load_model(tmp_path / "c.pt")[0].cfg
     best = result["best"]
-    assert (cfg.temperature, cfg.smoothing_neighbours, cfg.calibration_level) == (
-        best["temperature"], best["neighbours"], best["level"])
+    assert (cfg.temperature, cfg.smoothing_neighbours, cfg.calibration_level, cfg.otsu_level) == (
+        best["temperature"], best["neighbours"], best["level"], best["otsu"])
     assert result["mean_map"] is False and cfg.mean_map is False
     run = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--objects", "all", "--temperatures", "1",
-                                   "--levels", "0.4", "--neighbours", "0", "--mean-map", "--out", str(tmp_path / "m.json")])
+                                   "--levels", "0.4", "--neighbours", "0", "--mean-map", "--no-otsu", "--out",
+                                   str(tmp_path / "m.json")])
     assert run.exit_code == 0 and "one-step mean maps" in run.output, run.output
     mean = json.loads((tmp_path / "m.json").read_text())
+    assert not any(r["otsu"] for r in mean["rows"]) and len(mean["rows"]) == 2 * 2  # temperature 1 and the own 0.5, levels 0.4 and 0.5
     assert mean["mean_map"] is True and mean["rows"] != result["rows"]
     bad = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--levels", "1.2"])
     assert bad.exit_code == 2 and "levels must lie in (0, 1)" in bad.output

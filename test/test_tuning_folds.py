@@ -81,3 +81,25 @@ def test_with_no_setting_gaining_on_every_fold_the_own_settings_stay():
     worse = _tuning("dev2", "f2.pt", 0.30, 0.29, 0.29)
     out = combine_tunings([*FOLDS[:3], worse])
     assert out["best"] == out["own_settings"]
+
+
+def test_otsu_rows_stay_apart_from_the_fixed_level_and_calibrate_afm_takes_them(tmp_path):
+    def with_otsu(t: dict, iou: float) -> dict:
+        row = {"temperature": 0.5, "neighbours": 16, "level": 0.5, "otsu": True, "point_iou": iou}
+        rows = sorted([*t["rows"], row], key=lambda r: -r["point_iou"])
+        return {**t, "rows": rows, "best": rows[0]}
+
+    tunings = [with_otsu(t, t["own_settings"]["point_iou"] + 0.05) for t in FOLDS]
+    out = combine_tunings(tunings)
+    otsu = [r for r in out["rows"] if r["otsu"]]
+    fixed = next(r for r in out["rows"] if r["neighbours"] == 16 and not r["otsu"])
+    assert len(otsu) == 1 and otsu[0]["point_iou"] > fixed["point_iou"]  # same numbers, another setting
+    assert out["best"] == otsu[0] and "each map's Otsu" in folds_table(out)
+    assert not combine_tunings(FOLDS)["best"].get("otsu")  # tunings without Otsu rows combine as before
+    (tmp_path / "c.json").write_text(json.dumps(out))
+    src = _save(AffordanceFlow(SMALL), tmp_path / "a.pt", 0)
+    res = CliRunner().invoke(app, ["calibrate-afm", str(src), "--from-tuning", str(tmp_path / "c.json"),
+                                   "--out", str(tmp_path / "o.pt")])
+    assert res.exit_code == 0, res.output
+    cfg = load_model(tmp_path / "o.pt")[0].cfg
+    assert cfg.otsu_level and cfg.smoothing_neighbours == 16

@@ -1,5 +1,6 @@
 """Choose an AFM's inference settings on categories it never trained on: the starting-noise temperature and
-the map calibration (affordance/calibration.py: smoothing neighbours, the level that becomes 0.5).
+the map calibration (affordance/calibration.py: smoothing neighbours, the level that becomes 0.5: one for every
+map, or each map's own Otsu level).
 
 For each temperature the raw (uncalibrated) maps of the chosen scenes are predicted once; every calibration
 of the grid is then scored on them by Point IoU at 0.5 against the ground truth, since a calibrated map is
@@ -18,6 +19,7 @@ import torch
 from scipy.spatial import cKDTree
 from tqdm import tqdm
 
+from afforddex_core.affordance.calibration import otsu_levels
 from afforddex_core.affordance.metrics import IOU_THRESHOLD, point_iou
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.eval.model_eval import eval_scenes
@@ -40,6 +42,7 @@ class TuneConfig:
     steps: int = 10
     seed: int = 0
     mean_map: bool = False  # score the one-step mean maps (AFMConfig.mean_map) instead of the Euler samples
+    otsu: bool = True  # also score each map's own Otsu level after each smoothing
 
 
 @dataclass(frozen=True)
@@ -53,8 +56,9 @@ class SceneMaps:
 class TuneRow:
     temperature: float
     neighbours: int
-    level: float
+    level: float  # with `otsu`, only a constant map's level
     point_iou: float
+    otsu: bool = False  # each map's own Otsu level
 
 
 @dataclass(frozen=True)
@@ -111,6 +115,18 @@ def score_grid(scenes: Sequence[SceneMaps], levels: Sequence[float], neighbours:
     return {key: float(np.mean(v)) for key, v in ious.items()}
 
 
+def score_otsu(scenes: Sequence[SceneMaps], neighbours: Sequence[int], fallback: float) -> dict[int, float]:
+    """Mean Point IoU over all maps of each smoothing with each map's own Otsu level."""
+    ious: dict[int, list[float]] = {k: [] for k in neighbours}
+    widest = max(neighbours)
+    for s in scenes:
+        near = cKDTree(s.points).query(s.points, k=min(widest, len(s.points)))[1] if widest > 1 else None
+        for k in neighbours:
+            maps = s.raw if k <= 1 else s.raw[:, torch.from_numpy(near[:, :k])].mean(dim=-1)
+            ious[k] += point_iou((maps >= otsu_levels(maps, fallback)).float(), s.truth, IOU_THRESHOLD).tolist()
+    return {k: float(np.mean(v)) for k, v in ious.items()}
+
+
 def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) -> dict:
     """Every grid setting's Point IoU on `cfg`'s scenes, best first, and the AFM's own settings' score."""
     afm, _ = load_model(afm_path)
@@ -130,10 +146,14 @@ def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) ->
         maps_scored = sum(len(m.raw) for m in maps)
         grid = score_grid(maps, levels, neighbours)
         rows += [TuneRow(temp, k, lv, iou) for (k, lv), iou in grid.items()]
-        log(f"temperature {temp:g}: best {max(grid.values()):.4f} over {len(grid)} calibrations")
+        if cfg.otsu or own.otsu_level:
+            otsu = score_otsu(maps, neighbours, own.calibration_level)
+            rows += [TuneRow(temp, k, own.calibration_level, iou, otsu=True) for k, iou in otsu.items()]
+        scored = [r.point_iou for r in rows if r.temperature == temp]
+        log(f"temperature {temp:g}: best {max(scored):.4f} over {len(scored)} calibrations")
     rows.sort(key=lambda r: -r.point_iou)
     mine = next(r for r in rows if r.temperature == own.temperature and r.neighbours == own.smoothing_neighbours
-                and r.level == own.calibration_level)
+                and r.level == own.calibration_level and r.otsu == own.otsu_level)
     return {"afm": str(afm_path), "split": cfg.split, "objects": cfg.objects, "mean_map": cfg.mean_map,
             "scenes": len(scenes), "maps": maps_scored, "iou_threshold": IOU_THRESHOLD, "config": asdict(cfg),
             "best": asdict(rows[0]), "own_settings": asdict(mine), "rows": [asdict(r) for r in rows]}
@@ -145,11 +165,16 @@ def tuning_table(result: dict, top: int = 10) -> str:
              f"{result['maps']} maps, Point IoU at {result['iou_threshold']}; {sampler_words(result)}", "",
              "| temperature | smoothing neighbours | calibration level | Point IoU |", "|---|---|---|---|"]
     for r in result["rows"][:top]:
-        lines.append(f"| {r['temperature']:g} | {r['neighbours']} | {r['level']:g} | {r['point_iou']:.4f} |")
+        lines.append(f"| {r['temperature']:g} | {r['neighbours']} | {level_words(r)} | {r['point_iou']:.4f} |")
     o = result["own_settings"]
     lines += ["", f"The AFM's own settings (temperature {o['temperature']:g}, {o['neighbours']} neighbours, level "
-              f"{o['level']:g}): {o['point_iou']:.4f}"]
+              f"{level_words(o)}): {o['point_iou']:.4f}"]
     return "\n".join(lines)
+
+
+def level_words(row: dict) -> str:
+    """A row's level: the number, or each map's Otsu level."""
+    return "each map's Otsu" if row.get("otsu") else f"{row['level']:g}"
 
 
 def sampler_words(result: dict) -> str:

@@ -14,13 +14,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from afforddex_core.eval.afm_tuning import sampler_words
+from afforddex_core.eval.afm_tuning import level_words, sampler_words
 
-SettingKey = tuple[float, int, float]  # temperature, smoothing neighbours, calibration level
+SettingKey = tuple[float, int, float, bool]  # temperature, smoothing neighbours, calibration level, Otsu's level
 
 
 def _key(row: dict) -> SettingKey:
-    return float(row["temperature"]), int(row["neighbours"]), float(row["level"])
+    return float(row["temperature"]), int(row["neighbours"]), float(row["level"]), bool(row.get("otsu", False))
 
 
 def _own_key(results: Sequence[dict]) -> SettingKey:
@@ -53,7 +53,7 @@ def combine_tunings(results: Sequence[dict]) -> dict:
     rows = []
     for k in common:
         folds = {split: scores[k] for split, scores in per_split.items()}
-        rows.append({"temperature": k[0], "neighbours": k[1], "level": k[2],
+        rows.append({"temperature": k[0], "neighbours": k[1], "level": k[2], "otsu": k[3],
                      "point_iou": float(np.mean(list(folds.values()))), "folds": folds,
                      "folds_above_own": sum(v > per_split[s][own] for s, v in folds.items())})
     rows.sort(key=lambda r: (-r["point_iou"], _key(r)))
@@ -83,8 +83,8 @@ def folds_table(result: dict, top: int = 10) -> str:
     for r in shown + ([] if own in shown else [own]):
         cells = " | ".join(f"{r['folds'][s]:.4f}" for s in splits)
         mark = " (own)" if r is own else ""
-        lines.append(f"| {r['temperature']:g}{mark} | {r['neighbours']} | {r['level']:g} | {cells} | "
+        lines.append(f"| {r['temperature']:g}{mark} | {r['neighbours']} | {level_words(r)} | {cells} | "
                      f"{r['point_iou']:.4f} | {r['folds_above_own']} |")
     lines += ["", f"Best on every fold: temperature {b['temperature']:g}, {b['neighbours']} neighbours, level "
-              f"{b['level']:g}: {b['point_iou']:.4f} (own settings {own['point_iou']:.4f})"]
+              f"{level_words(b)}: {b['point_iou']:.4f} (own settings {own['point_iou']:.4f})"]
     return "\n".join(lines)
