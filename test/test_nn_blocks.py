@@ -13,7 +13,13 @@ from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GraspFlow
 from afforddex_core.nn.flow import euler_sample, interpolate, mean_estimate, one_step_estimate, velocity_target
 from afforddex_core.nn.perceiver import PerceiverIO
-from afforddex_core.nn.point_ops import ball_query, farthest_point_sample, gather, three_nn_interpolate
+from afforddex_core.nn.point_ops import (
+    ball_query,
+    farthest_point_loop,
+    farthest_point_sample,
+    gather,
+    three_nn_interpolate,
+)
 from afforddex_core.nn.pointnet2 import PointNet2Segmenter, PointNet2Tokens
 
 
@@ -25,6 +31,16 @@ def test_farthest_point_sample_spreads_and_is_deterministic():
     assert torch.equal(idx, farthest_point_sample(pts, 2))
     with pytest.raises(ValueError, match="cannot sample"):
         farthest_point_sample(pts, 600)
+
+
+def test_the_cpu_farthest_point_sample_picks_what_the_torch_loop_picks():
+    gen = torch.Generator().manual_seed(0)
+    for n, count in ((1024, 256), (256, 64), (4096, 512), (50, 50)):
+        pts = torch.rand(3, n, 3, generator=gen) * 0.2 - 0.1  # no exact ties
+        got = farthest_point_sample(pts, count)
+        assert got.dtype == torch.int64 and torch.equal(got, farthest_point_loop(pts, count)), (n, count)
+    double = torch.rand(2, 300, 3, generator=gen, dtype=torch.float64)  # not float32: the loop itself
+    assert torch.equal(farthest_point_sample(double, 40), farthest_point_loop(double, 40))
 
 
 def test_ball_query_stays_inside_the_radius_and_pads_with_the_nearest():
@@ -200,6 +216,19 @@ def test_afm_predict_averages_subsets_of_a_large_cloud():
     b = afm.predict(large, text, direction, 2, torch.Generator().manual_seed(4))
     assert a.shape == (2, 300) and torch.equal(a, b) and a.min() >= 0 and a.max() <= 1
     assert not torch.equal(a, afm.predict(large, text, direction, 2, torch.Generator().manual_seed(5)))
+
+
+def test_the_nearest_subset_point_is_the_distance_matrix_argmin():
+    from afforddex_core.affordance.subsets import nearest_subset_point
+
+    gen = torch.Generator().manual_seed(0)
+    clouds = torch.rand(3, 500, 3, generator=gen)
+    subsets = clouds[:, torch.randperm(500, generator=gen)[:64]]
+    got = nearest_subset_point(clouds, subsets)
+    assert got.dtype == torch.int64 and got.shape == (3, 500)
+    assert torch.equal(got, torch.cdist(clouds, subsets).argmin(dim=-1))
+    assert torch.equal(torch.gather(subsets, 1, got[..., None].expand(-1, -1, 3)).isclose(clouds).all(-1).sum(-1),
+                       torch.full((3,), 64))  # each subset point is its own nearest
 
 
 def test_an_afm_with_normals_uses_them_and_refuses_a_cloud_without():

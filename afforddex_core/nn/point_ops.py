@@ -1,11 +1,14 @@
 """Point-set operations for PointNet++: farthest point sampling, ball query, gathering, interpolation.
 
 All take batched tensors: points (B, N, 3), features (B, N, C). Written with cdist and topk, so they run
-on any device without compiled extensions.
+on any device without compiled extensions; on a CPU the farthest point sample runs fpsample's C++ loop, which
+picks the same points in the same order.
 """
 
 from __future__ import annotations
 
+import fpsample
+import numpy as np
 import torch
 
 
@@ -19,10 +22,23 @@ def gather(x: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
 
 @torch.no_grad()
 def farthest_point_sample(points: torch.Tensor, count: int) -> torch.Tensor:
-    """(B, count) indices of a farthest-point sample, starting at each cloud's first point (deterministic)."""
+    """(B, count) indices of a farthest-point sample, starting at each cloud's first point (deterministic).
+    float32 clouds on a CPU go through fpsample's C++ loop (about 6 times faster for 4 x 1024 -> 256 on 2 cores;
+    the same points in the same order, but where distances tie exactly, as in a grid or at duplicate points, it
+    may take another of the tied points); others through `farthest_point_loop`."""
     b, n, _ = points.shape
     if count > n:
         raise ValueError(f"cannot sample {count} of {n} points")
+    if points.device.type == "cpu" and points.dtype == torch.float32 and count >= 1:
+        picks = [fpsample.fps_sampling(np.ascontiguousarray(p), count, start_idx=0) for p in points.detach().numpy()]
+        return torch.from_numpy(np.stack(picks).astype(np.int64))
+    return farthest_point_loop(points, count)
+
+
+@torch.no_grad()
+def farthest_point_loop(points: torch.Tensor, count: int) -> torch.Tensor:
+    """farthest_point_sample in torch operations, on any device: ties go to the lowest index."""
+    b, n, _ = points.shape
     idx = torch.zeros(b, count, dtype=torch.long, device=points.device)
     dist = torch.full((b, n), float("inf"), dtype=points.dtype, device=points.device)
     last = torch.zeros(b, dtype=torch.long, device=points.device)
