@@ -10,7 +10,7 @@ held out for choosing models (open_set_a_dev), so that the test categories stay 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -101,28 +101,30 @@ def raw_maps(afm: torch.nn.Module, inputs: Sequence[SceneInputs], temperature: f
     return out
 
 
+def smoothings(scene: SceneMaps, neighbours: Sequence[int]) -> Iterator[tuple[int, torch.Tensor]]:
+    """(k, the scene's raw maps averaged over each point's k nearest points) for each k (0 or 1: unsmoothed),
+    from one k-d tree query, as calibration.smooth computes them."""
+    widest = max(neighbours)
+    near = cKDTree(scene.points).query(scene.points, k=min(widest, len(scene.points)))[1] if widest > 1 else None
+    for k in neighbours:
+        yield k, scene.raw if k <= 1 else scene.raw[:, torch.from_numpy(near[:, :k])].mean(dim=-1)
+
+
 def score_grid(scenes: Sequence[SceneMaps], levels: Sequence[float], neighbours: Sequence[int]) -> dict[tuple[int, float], float]:
     """Mean Point IoU over all maps of every (neighbours, level) calibration."""
     ious: dict[tuple[int, float], list[float]] = {(k, lv): [] for k in neighbours for lv in levels}
-    widest = max(neighbours)
     for s in scenes:
-        near = cKDTree(s.points).query(s.points, k=min(widest, len(s.points)))[1] if widest > 1 else None
-        for k in neighbours:
-            maps = s.raw if k <= 1 else s.raw[:, torch.from_numpy(near[:, :k])].mean(dim=-1)
+        for k, maps in smoothings(s, neighbours):
             for lv in levels:  # calibrated >= 0.5 exactly where the smoothed raw map >= lv
-                hit = (maps >= lv).float()
-                ious[(k, lv)] += point_iou(hit, s.truth, IOU_THRESHOLD).tolist()
+                ious[(k, lv)] += point_iou((maps >= lv).float(), s.truth, IOU_THRESHOLD).tolist()
     return {key: float(np.mean(v)) for key, v in ious.items()}
 
 
 def score_otsu(scenes: Sequence[SceneMaps], neighbours: Sequence[int], fallback: float) -> dict[int, float]:
     """Mean Point IoU over all maps of each smoothing with each map's own Otsu level."""
     ious: dict[int, list[float]] = {k: [] for k in neighbours}
-    widest = max(neighbours)
     for s in scenes:
-        near = cKDTree(s.points).query(s.points, k=min(widest, len(s.points)))[1] if widest > 1 else None
-        for k in neighbours:
-            maps = s.raw if k <= 1 else s.raw[:, torch.from_numpy(near[:, :k])].mean(dim=-1)
+        for k, maps in smoothings(s, neighbours):
             ious[k] += point_iou((maps >= otsu_levels(maps, fallback)).float(), s.truth, IOU_THRESHOLD).tolist()
     return {k: float(np.mean(v)) for k, v in ious.items()}
 

@@ -2,7 +2,7 @@
 
 All take batched tensors: points (B, N, 3), features (B, N, C). Written with cdist and topk, so they run
 on any device without compiled extensions; on a CPU the farthest point sample runs fpsample's C++ loop, which
-picks the same points in the same order.
+picks the same points in the same order (exact ties aside).
 """
 
 from __future__ import annotations
