@@ -96,7 +96,7 @@ def calibrate_afm(
                               "then only for a map with one value), or one level for every map"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
-    from afforddex_core.training.calibrated_file import InferenceSettings, write_calibrated
+    from afforddex_core.training.calibrated_file import InferenceSettings, recorded_calibration, write_calibrated
     from afforddex_core.training.cards import write_calibrated_card
 
     try:
@@ -119,8 +119,7 @@ def calibrate_afm(
     card = write_calibrated_card(out, state, " ".join(["afforddex", *sys.argv[1:]]))
     c = state["calibration"]
     sampler = "one-step mean map" if c["mean_map"] else "flow samples"
-    level = f"each map's Otsu level (constant maps: {c['level']:g})" if c["otsu"] else f"level {c['level']:g}"
-    typer.echo(f"wrote {out} (temperature {c['temperature']:g}, {c['neighbours']} neighbours, {level}, {sampler}) "
+    typer.echo(f"wrote {out} (temperature {c['temperature']:g}, {recorded_calibration(c).words()}, {sampler}) "
                f"and {card}")
 
 

@@ -62,6 +62,11 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
     return state
 
 
+def recorded_calibration(record: dict) -> MapCalibration:
+    """The map calibration a checkpoint's `calibration` record (calibrated_state) says it uses."""
+    return MapCalibration(record["level"], record["neighbours"], record.get("otsu", False))
+
+
 def write_calibrated(source: Path, settings: InferenceSettings, out: Path) -> dict:
     state = calibrated_state(checkpoint.load(Path(source)), settings, str(source))
     checkpoint.save_atomic(state, Path(out))

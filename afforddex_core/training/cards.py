@@ -6,8 +6,8 @@ import csv
 from collections.abc import Sequence
 from pathlib import Path
 
-from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.training import checkpoint
+from afforddex_core.training.calibrated_file import recorded_calibration
 
 
 def write_card(run: Path, command: str) -> Path:
@@ -77,7 +77,7 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
              f"{bool(cfg.get('normals'))}, category masked {bool(cfg.get('mask_category'))})",
              f"- maps: {'the one-step mean map at t = 0' if cal.get('mean_map') else 'Euler flow samples'}; "
              f"starting-noise temperature {cal['temperature']:g}; map calibration: "
-             f"{MapCalibration(cal['level'], cal['neighbours'], cal.get('otsu', False)).words()} "
+             f"{recorded_calibration(cal).words()} "
              "(affordance/calibration.py)",
              f"- settings chosen on: {cal['chosen_on'] or 'given by hand'}",
              f"- command: `{command}`",
