@@ -209,7 +209,7 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    with pytest.raises(ValueError, match="normals, mask_category and augment are AFM options"):
+    with pytest.raises(ValueError, match="normals, mask_category, augment and shape_features are AFM options"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
 
 
