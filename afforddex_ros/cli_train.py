@@ -28,8 +28,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
          lr_min: float, weight_decay: float, seed: int, workers: int, limit: int, device: str, resume: bool,
          nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
          objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
-         mask_category: bool = False, keep_epochs: bool = False, augment: bool = False,
-         shape_features: bool = False) -> None:
+         mask_category: bool = False, keep_epochs: bool = False, augment: bool = False) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -49,7 +48,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           weight_decay=weight_decay, seed=seed, workers=workers, limit=limit, device=device,
                           use_affordance=use_affordance, target=target, objective=objective,
                           penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
-                          keep_epochs=keep_epochs, augment=augment, shape_features=shape_features)
+                          keep_epochs=keep_epochs, augment=augment)
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -99,9 +98,6 @@ def train(
                                      "epoch afterwards with `afforddex tune-afm`)"),
     augment: bool = typer.Option(False, help="AFM only: training clouds turned about the vertical by up to 20 "
                                  "degrees and stretched along each axis by up to 1.2 (a trial, docs/models.md)"),
-    shape_features: bool = typer.Option(False, help="AFM only: each point's local shape descriptors (linearity, "
-                                        "planarity, scattering within 1 and 2 cm) as point features (a trial, "
-                                        "docs/models.md; the planner computes them from the cloud)"),
 ) -> None:
     """Train AFM, GFM or the evaluator on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
@@ -115,7 +111,7 @@ def train(
     _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
          objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
-         keep_epochs=keep_epochs, augment=augment, shape_features=shape_features)
+         keep_epochs=keep_epochs, augment=augment)
 
 
 def ensemble_afm(

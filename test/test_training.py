@@ -209,31 +209,8 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    with pytest.raises(ValueError, match="normals, mask_category, augment and shape_features are AFM options"):
+    with pytest.raises(ValueError, match="normals, mask_category and augment are AFM options"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
-
-
-def test_training_items_carry_the_whole_clouds_descriptors(tiny, tmp_path):
-    from afforddex_core.geometry.shape_descriptors import DESCRIPTOR_FEATURES, shape_descriptors
-    from afforddex_core.training.config import TrainConfig
-    from afforddex_core.training.tasks import make_datasets
-
-    cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "afm"), split="close_set", epochs=1, batch=8,
-                      points=256, val_items=8, normals=True, shape_features=True)
-    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
-    train_items, val_items = make_datasets(cfg, objects, objects)
-    for items in (train_items, val_items):
-        item = items[0]
-        z = load_scene(str(tiny / "scenes" / f"{items.items[0][0]}.npz"))
-        whole = shape_descriptors(z["points"])
-        assert item["normals"].shape == (256, 3 + DESCRIPTOR_FEATURES)
-        assert torch.allclose(item["normals"][:, :3].norm(dim=1), torch.ones(256), atol=1e-4)
-        rows = torch.cdist(item["points"], torch.from_numpy(z["points"])).argmin(dim=1).numpy()
-        assert np.allclose(item["normals"][:, 3:].numpy(), whole[rows], atol=1e-6)  # of the whole cloud, not the subset
-    with pytest.raises(ValueError, match="augment and shape_features"):
-        TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), shape_features=True, augment=True)
-    with pytest.raises(ValueError, match="AFM options"):
-        TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), shape_features=True)
 
 
 def test_validation_items_spread_over_the_whole_validation_set():

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
 
-import numpy as np
 import torch
 from torch import nn
 
@@ -24,7 +23,6 @@ from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.affordance.subsets import predict_on_subsets
 from afforddex_core.geometry.normals import outward_normals
-from afforddex_core.geometry.shape_descriptors import DESCRIPTOR_FEATURES, shape_descriptors
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
 from afforddex_core.nn.flow import euler_sample, interpolate, mean_estimate, sample_times, velocity_target
@@ -48,8 +46,6 @@ class AFMConfig:
     subsets: int = 4
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
     normals: bool = False  # the cloud's normals as PointNet++ point features
-    # local shape descriptors (geometry/shape_descriptors.py) as more point features, after any normals
-    shape_features: bool = False
     mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)
     # predict(): the averaged map's calibration (calibration.py), chosen by `afforddex tune-afm`; the defaults
     # leave it unchanged
@@ -58,11 +54,6 @@ class AFMConfig:
     otsu_level: bool = False  # each map's own Otsu level becomes 0.5 (calibration_level only for a constant map)
     # sample(): the one-step mean map from the noise at t = 0 instead of `steps` Euler steps (module doc)
     mean_map: bool = False
-
-    @property
-    def point_features(self) -> int:
-        """Per-point features beyond xyz: 3 for the normals, DESCRIPTOR_FEATURES for the shape descriptors."""
-        return 3 * self.normals + DESCRIPTOR_FEATURES * self.shape_features
 
     @property
     def calibration(self) -> MapCalibration:
@@ -76,8 +67,7 @@ class AffordanceFlow(nn.Module):
     def __init__(self, cfg: AFMConfig = AFMConfig()) -> None:
         super().__init__()
         self.cfg = cfg
-        width = cfg.point_features
-        self.scene = PointNet2Segmenter(replace(cfg.pointnet, in_features=width) if width else cfg.pointnet)
+        self.scene = PointNet2Segmenter(replace(cfg.pointnet, in_features=3) if cfg.normals else cfg.pointnet)
         c = self.scene.out_features
         self.affordance_in = mlp([c + 1 + 3, cfg.dim, cfg.dim])
         self.latents = nn.Parameter(torch.randn(cfg.latents, cfg.dim) * 0.02)
@@ -97,33 +87,19 @@ class AffordanceFlow(nn.Module):
         return encoder.encode([self.sentence_for(sentence, category)])
 
     def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
-        """What `predict` wants as `normals` (the per-point features) for clouds (B, N, 3): None for an AFM without
-        them, else each cloud's outward normals estimated from its points (the dataset's mesh normals in training)
-        and/or its shape descriptors (point_cloud_features)."""
-        if not self.cfg.point_features:
+        """What `predict` wants as `normals` for clouds (B, N, 3): None for an AFM without them, else each cloud's
+        outward normals estimated from its points (the dataset's mesh normals in training)."""
+        if not self.cfg.normals:
             return None
-        return torch.stack([torch.from_numpy(self.point_cloud_features(p.cpu().numpy())) for p in points]
-                           ).to(points.device)
-
-    def point_cloud_features(self, points: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
-        """(N, point_features) float32 of one whole cloud (N, 3): its normals (`normals` if given, else estimated)
-        then its shape descriptors, as the config asks."""
-        parts = []
-        if self.cfg.normals:
-            parts.append(outward_normals(points) if normals is None else np.asarray(normals, np.float32))
-        if self.cfg.shape_features:
-            parts.append(shape_descriptors(points))
-        return np.concatenate(parts, axis=1) if parts else np.zeros((len(points), 0), np.float32)
+        return torch.stack([torch.from_numpy(outward_normals(p.cpu().numpy())) for p in points]).to(points.device)
 
     def encode_scene(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(local points, scene features) of clouds (B, N, 3) in the world frame."""
         local = points - cloud_origin(points)[:, None]
-        width = self.cfg.point_features
-        if not width:
+        if not self.cfg.normals:
             return local, self.scene(local)
-        if normals is None or normals.shape != (*points.shape[:2], width):
-            raise ValueError(f"this AFM was trained with {width} point features per point (--normals: the unit normal; "
-                             "--shape-features: the shape descriptors); give them as cloud_normals makes them")
+        if normals is None or normals.shape != points.shape:
+            raise ValueError("this AFM was trained with normals (--normals): give one unit normal per point")
         return local, self.scene(local, normals)
 
     def velocity(self, local: torch.Tensor, scene: torch.Tensor, x_t: torch.Tensor, t: torch.Tensor,

@@ -64,7 +64,7 @@ def _averaged(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.
     clouds = points.repeat_interleave(k, dim=0)
     subs = torch.gather(clouds, 1, pick[..., None].expand(-1, -1, 3))
     sub_normals = None if normals is None else torch.gather(normals.repeat_interleave(k, dim=0), 1,
-                                                            pick[..., None].expand(-1, -1, normals.shape[-1]))
+                                                            pick[..., None].expand(-1, -1, 3))
     # subset j of cloud i sits at row i k + j; flow f takes the subsets j = f share .. (f + 1) share - 1
     rows = torch.arange(b * k, device=points.device).view(b, len(flows), share)
     maps = torch.empty(b * k, m, device=points.device, dtype=points.dtype)

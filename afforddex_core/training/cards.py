@@ -28,8 +28,6 @@ def write_card(run: Path, command: str) -> Path:
         kind += " (the category named 'the object' in its sentences)"
     if cfg.get("augment"):
         kind += " (training clouds turned and stretched at random)"
-    if cfg.get("shape_features"):
-        kind += " (local shape descriptors as point features)"
     if cfg.get("penetration_loss"):
         kind += f" (trained with a penetration loss, weight {cfg['penetration_loss']:g})"
     lines = [f"# {kind}: {run.name}", "",

@@ -34,7 +34,6 @@ class TrainConfig:
     normals: bool = False  # AFM only: the cloud's normals as PointNet++ point features
     mask_category: bool = False  # AFM only: sentences with the category named "the object"
     augment: bool = False  # AFM only: training clouds turned and stretched at random (shape_augment.py)
-    shape_features: bool = False  # AFM only: local shape descriptors as point features (shape_descriptors.py)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
     hand: str = "leap_right"
     seed: int = 0
@@ -55,11 +54,8 @@ class TrainConfig:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         if self.model != "gfm" and (self.objective != "flow" or self.penetration_loss or not self.use_affordance):
             raise ValueError("objective, penetration_loss and use_affordance are GFM options")
-        if self.model != "afm" and (self.normals or self.mask_category or self.augment or self.shape_features):
-            raise ValueError("normals, mask_category, augment and shape_features are AFM options")
-        if self.augment and self.shape_features:
-            raise ValueError("augment and shape_features do not go together: the descriptors are computed on the "
-                             "whole cloud as rendered")
+        if self.model != "afm" and (self.normals or self.mask_category or self.augment):
+            raise ValueError("normals, mask_category and augment are AFM options")
         if self.model == "evaluator" and self.target != "affordance":
             raise ValueError("target is an AFM and GFM option")
         if not self.penetration_loss >= 0:

@@ -20,7 +20,6 @@ from torch.utils.data import Dataset
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
-from afforddex_core.geometry.shape_descriptors import shape_descriptors
 from afforddex_core.training.shape_augment import ShapeAugment
 
 
@@ -98,22 +97,11 @@ class _Scenes(Dataset):
 
 
 class AffordanceItems(_Scenes):
-    """AFM items; `augment` (training only) turns and stretches each item's cloud (shape_augment.py). With
-    `shape_features` the item's `normals` are the mesh normals followed by the whole cloud's shape descriptors
-    (shape_descriptors.py; computed once per scene and kept), as AffordanceFlow.point_cloud_features gives them."""
+    """AFM items; `augment` (training only) turns and stretches each item's cloud (shape_augment.py)."""
 
-    def __init__(self, *args, augment: ShapeAugment | None = None, shape_features: bool = False, **kwargs) -> None:
+    def __init__(self, *args, augment: ShapeAugment | None = None, **kwargs) -> None:
         super().__init__(*args, **kwargs)
-        if augment is not None and shape_features:
-            raise ValueError("augment and shape_features do not go together")
-        self.augment, self.shape_features = augment, shape_features
-        self._descriptors: dict[str, np.ndarray] = {}
-
-    def descriptors(self, name: str, points: np.ndarray) -> np.ndarray:
-        """(N, DESCRIPTOR_FEATURES) of a scene's whole cloud, computed on first use."""
-        if name not in self._descriptors:
-            self._descriptors[name] = shape_descriptors(points)
-        return self._descriptors[name]
+        self.augment = augment
 
     def _items(self, scene: dict) -> list[tuple]:
         return [(scene["scene"], g, k) for g, n in enumerate(scene["sentences"]) for k in range(n)]
@@ -130,8 +118,6 @@ class AffordanceItems(_Scenes):
         points, normals = z["points"][pick], z["normals"][pick]
         if self.augment is not None:
             points, normals = self.augment(points, normals, rng)
-        if self.shape_features:
-            normals = np.concatenate([normals, self.descriptors(name, z["points"])[pick]], axis=1)
         return {"points": torch.from_numpy(points), "normals": torch.from_numpy(normals),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
                 "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}

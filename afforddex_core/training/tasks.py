@@ -62,7 +62,6 @@ class AFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
         self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals,
-                                              shape_features=cfg.shape_features,
                                                     mask_category=cfg.mask_category))
 
     def loss(self, batch, model, generator):
@@ -163,12 +162,11 @@ class EvaluatorTask(Task):
 def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Scenes, _Scenes]:
     """(training items, validation items, fixed subsets)."""
     kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems}[cfg.model]
-    afm = {"shape_features": cfg.shape_features} if cfg.model == "afm" else {}
     augment = {"augment": ShapeAugment()} if cfg.augment else {}  # AFM only (TrainConfig checks)
     return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category,
-                 **augment, **afm),
+                 **augment),
             kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True, target=cfg.target,
-                 masked=cfg.mask_category, **afm))
+                 masked=cfg.mask_category))
 
 
 def make_task(cfg: TrainConfig, sentences: SentenceTable) -> Task:
