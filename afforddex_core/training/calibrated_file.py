@@ -53,12 +53,12 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
         cfg["mean_map"] = bool(settings.mean_map)
     if settings.otsu is not None:
         cfg["otsu_level"] = bool(settings.otsu)
-    MapCalibration(cfg.get("calibration_level", 0.5), cfg.get("smoothing_neighbours", 0))  # refuses bad values
-    state["model_config"] = cfg
-    state["calibration"] = {"source": source_path, "chosen_on": settings.chosen_on,
-                            "temperature": cfg.get("temperature"), "level": cfg.get("calibration_level", 0.5),
-                            "neighbours": cfg.get("smoothing_neighbours", 0), "mean_map": cfg.get("mean_map", False),
-                            "otsu": cfg.get("otsu_level", False)}
+    record = {"source": source_path, "chosen_on": settings.chosen_on,
+              "temperature": cfg.get("temperature"), "level": cfg.get("calibration_level", 0.5),
+              "neighbours": cfg.get("smoothing_neighbours", 0), "mean_map": cfg.get("mean_map", False),
+              "otsu": cfg.get("otsu_level", False)}
+    recorded_calibration(record)  # refuses bad values
+    state["model_config"], state["calibration"] = cfg, record
     return state
 
 
