@@ -14,6 +14,7 @@ import torch
 
 from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
 from afforddex_core.affordance.ensemble import AFMEnsemble
+from afforddex_core.affordance.support import SupportConfig, SupportSegmenter
 from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
 from afforddex_core.nn.pointnet2 import PointNet2Config, SAScale
@@ -35,7 +36,8 @@ def _pointnet(d: dict) -> PointNet2Config:
 
 # each checkpoint kind's network and config class
 _KINDS: dict[str, tuple[type[torch.nn.Module], type]] = {
-    "afm": (AffordanceFlow, AFMConfig), "gfm": (GraspFlow, GFMConfig), "evaluator": (GraspEvaluator, EvaluatorConfig)}
+    "afm": (AffordanceFlow, AFMConfig), "gfm": (GraspFlow, GFMConfig), "evaluator": (GraspEvaluator, EvaluatorConfig),
+    "support": (SupportSegmenter, SupportConfig)}
 
 
 def _check_settings(path: str | Path, kind: str, config: type, cfg: dict) -> None:
@@ -47,11 +49,20 @@ def _check_settings(path: str | Path, kind: str, config: type, cfg: dict) -> Non
 
 
 def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[torch.nn.Module, dict]:
-    """(model in eval mode, checkpoint metadata) of an AFM (or AFM ensemble), GFM or evaluator checkpoint
-    (model.pt or last.pt)."""
+    """(model in eval mode, checkpoint metadata) of an AFM (or AFM ensemble; with its support segmenter when the
+    file carries one), GFM, evaluator or support segmenter checkpoint (model.pt or last.pt)."""
     ck = checkpoint.load(Path(path))
     if ck["kind"] not in _KINDS:
         raise ValueError(f"{path}: unknown model kind {ck['kind']!r}")
+    model = _network(path, ck)
+    if ck["kind"] == "afm" and "support" in ck:  # a support segmenter embedded by `calibrate-afm --support`
+        model.support = _network(path, {**ck["support"], "kind": "support"})
+    meta = {k: v for k, v in ck.items() if k not in ("model", "optimizer")}
+    return model.to(device).eval(), meta
+
+
+def _network(path: str | Path, ck: dict) -> torch.nn.Module:
+    """The network of a checkpoint dict (kind, model_config, model weights)."""
     net, config = _KINDS[ck["kind"]]
     cfg = dict(ck["model_config"])
     _check_settings(path, ck["kind"], config, cfg)
@@ -62,5 +73,4 @@ def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[to
     else:
         model = net(model_cfg)
     model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in ck["model"].items()})
-    meta = {k: v for k, v in ck.items() if k not in ("model", "optimizer")}
-    return model.to(device).eval(), meta
+    return model

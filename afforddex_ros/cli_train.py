@@ -1,4 +1,4 @@
-"""`afforddex train afm|gfm|evaluator`: train a model on a rebuilt dataset (resumable; torchrun for several GPUs)."""
+"""`afforddex train afm|gfm|evaluator|support`: train a model on a rebuilt dataset (resumable; torchrun for several GPUs)."""
 
 from __future__ import annotations
 
@@ -24,8 +24,8 @@ def _without_nproc(argv: list[str]) -> list[str]:
     return out
 
 
-def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int, points: int, lr: float,
-         lr_min: float, weight_decay: float, seed: int, workers: int, limit: int, device: str, resume: bool,
+def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int, points: int, lr: float | None,
+         lr_min: float | None, weight_decay: float, seed: int, workers: int, limit: int, device: str, resume: bool,
          nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
          objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
          mask_category: bool = False, keep_epochs: bool = False, augment: bool = False) -> None:
@@ -44,7 +44,9 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
         torch.set_num_threads(threads)
     try:
         cfg = TrainConfig(model=model, data=str(data), out=str(out), split=split, epochs=epochs or d["epochs"],
-                          batch=batch or d["batch"], points=points or d["points"], lr=lr, lr_min=lr_min,
+                          batch=batch or d["batch"], points=points or d["points"],
+                          lr=d.get("lr", 2e-4) if lr is None else lr,
+                          lr_min=d.get("lr_min", 2e-5) if lr_min is None else lr_min,
                           weight_decay=weight_decay, seed=seed, workers=workers, limit=limit, device=device,
                           use_affordance=use_affordance, target=target, objective=objective,
                           penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
@@ -67,16 +69,19 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
 
 def train(
     model: str = typer.Argument(..., help="afm (Affordance Flow Matching) | gfm (Grasp Flow Matching) | "
-                                "evaluator (the contrastive grasp-guidance evaluator for FID and R-precision)"),
+                                "evaluator (the contrastive grasp-guidance evaluator for FID and R-precision) | "
+                                "support (the support segmenter: shelf or table against object)"),
     data: Path = typer.Option(Path("dataset/scenes"), help="rebuilt scene directory (`afforddex data rebuild`)"),
     out: Path = typer.Option(None, help="run directory: checkpoints, metrics.csv, card.md (default runs/MODEL)"),
     split: str = typer.Option("open_set_a", help="open_set_a | open_set_b | close_set | one_shot_a | one_shot_b | "
                               "open_set_a_dev | open_set_a_dev2 | open_set_a_dev3 (A without its unseen categories, "
                               "five others held out; three folds)"),
-    epochs: int = typer.Option(0, help="epochs (0: the shipped models' CPU-sized schedules, 5 AFM / 8 GFM / 10 evaluator; the paper: 50 / 200)"),
+    epochs: int = typer.Option(0, help="epochs (0: the shipped models' CPU-sized schedules, 5 AFM / 8 GFM / 10 evaluator / 20 support; the paper: 50 / 200)"),
     batch: int = typer.Option(0, help="batch size (0: the paper's, 16 AFM / 64 GFM and evaluator)"),
     points: int = typer.Option(0, help="cloud points per sample (0: 1024 AFM / 512 GFM)"),
-    lr: float = typer.Option(2e-4), lr_min: float = typer.Option(2e-5), weight_decay: float = typer.Option(5e-6),
+    lr: float = typer.Option(None, help="peak learning rate (default: 2e-4, the paper's; support 1e-3)"),
+    lr_min: float = typer.Option(None, help="final learning rate of the cosine (default: 2e-5; support 1e-4)"),
+    weight_decay: float = typer.Option(5e-6),
     seed: int = typer.Option(0), workers: int = typer.Option(0, help="data loader worker processes"),
     limit: int = typer.Option(0, help="train on at most this many items (0: all)"),
     device: str = typer.Option("auto", help="auto (CUDA when present) | cpu | cuda:K"),
@@ -99,7 +104,7 @@ def train(
     augment: bool = typer.Option(False, help="AFM only: training clouds turned about the vertical by up to 20 "
                                  "degrees and stretched along each axis by up to 1.2 (a trial, docs/models.md)"),
 ) -> None:
-    """Train AFM, GFM or the evaluator on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
+    """Train AFM, GFM, the evaluator or the support segmenter on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
 
     if model not in MODELS:

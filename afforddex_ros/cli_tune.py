@@ -94,6 +94,8 @@ def calibrate_afm(
                                   "samples (overrides the tuning's)"),
     otsu: bool = typer.Option(None, "--otsu/--fixed-level", help="each map's own Otsu level becomes 0.5 (--level "
                               "then only for a map with one value), or one level for every map"),
+    support: Path = typer.Option(None, help="a support segmenter (`afforddex train support`) to embed: the map is "
+                                 "then 0 on what it sees as shelf or table"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
     from afforddex_core.training.calibrated_file import InferenceSettings, recorded_calibration, write_calibrated
@@ -111,7 +113,8 @@ def calibrate_afm(
                                      level if level is not None else best.get("level"),
                                      neighbours if neighbours is not None else best.get("neighbours"), chosen_on,
                                      mean_map if mean_map is not None else tuning_sampler,
-                                     otsu if otsu is not None else (bool(best.get("otsu", False)) if best else None))
+                                     otsu if otsu is not None else (bool(best.get("otsu", False)) if best else None),
+                                     None if support is None else str(support))
         state = write_calibrated(afm, settings, out)
     except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
         typer.echo(f"error: {e}", err=True)

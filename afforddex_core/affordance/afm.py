@@ -22,6 +22,7 @@ from torch import nn
 from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.affordance.subsets import predict_on_subsets
+from afforddex_core.affordance.support import SupportSegmenter
 from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
@@ -76,6 +77,7 @@ class AffordanceFlow(nn.Module):
         self.time = TimeEmbedding(cfg.dim)
         self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads)
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
+        self.support: SupportSegmenter | None = None  # predict() zeroes the map where it sees support (support.py)
 
     def sentence_for(self, sentence: str, category: str | None) -> str:
         """The sentence as this AFM was trained to read it: with the category masked for a masked AFM."""
@@ -144,7 +146,7 @@ class AffordanceFlow(nn.Module):
                 normals: torch.Tensor | None = None, calibrated: bool = True) -> torch.Tensor:
         """(B, N) affordance for clouds of any size: sample() on `subsets` random subsets of `subset_points`
         points (all together in one batch), each subset's map spread to every point by its nearest subset
-        point, averaged, then calibrated by the config's calibration (unless not `calibrated`). A cloud of at
-        most `subset_points` points is sampled directly."""
+        point, averaged, then calibrated by the config's calibration and set to 0 on what `support` sees as
+        support (unless not `calibrated`). A cloud of at most `subset_points` points is sampled directly."""
         return predict_on_subsets((self,), points, text, direction, steps, generator, temperature, normals,
-                                  calibrated)
+                                  calibrated, self.support)

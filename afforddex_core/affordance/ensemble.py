@@ -14,6 +14,7 @@ from torch import nn
 
 from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
 from afforddex_core.affordance.subsets import predict_on_subsets
+from afforddex_core.affordance.support import SupportSegmenter
 
 
 class AFMEnsemble(nn.Module):
@@ -26,6 +27,7 @@ class AFMEnsemble(nn.Module):
             raise ValueError("the ensemble's AFMs must share one model config (normals, category masking, "
                              f"sizes); got {len(configs)} different ones")
         self.members = nn.ModuleList(members)
+        self.support: SupportSegmenter | None = None  # as AffordanceFlow.support
 
     @property
     def cfg(self) -> AFMConfig:
@@ -46,4 +48,4 @@ class AFMEnsemble(nn.Module):
                 normals: torch.Tensor | None = None, calibrated: bool = True) -> torch.Tensor:
         """(B, N) affordance: the members' subset maps averaged (AffordanceFlow.predict's contract)."""
         return predict_on_subsets(list(self.members), points, text, direction, steps, generator, temperature,
-                                  normals, calibrated)
+                                  normals, calibrated, self.support)

@@ -30,6 +30,12 @@ class SubsetSampler(Protocol):
                normals: torch.Tensor | None) -> torch.Tensor: ...
 
 
+class SupportMasker(Protocol):
+    """What predict_on_subsets needs of a support segmenter (support.py)."""
+
+    def support_mask(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> torch.Tensor: ...
+
+
 def subsets_per_flow(subsets: int, flows: int) -> int:
     """Each flow's share of the subsets: all flows get as many, together at least `subsets`."""
     return max(1, math.ceil(subsets / flows))
@@ -39,14 +45,18 @@ def subsets_per_flow(subsets: int, flows: int) -> int:
 def predict_on_subsets(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.Tensor,
                        direction: torch.Tensor, steps: int | None = None, generator: torch.Generator | None = None,
                        temperature: float | None = None, normals: torch.Tensor | None = None,
-                       calibrated: bool = True) -> torch.Tensor:
+                       calibrated: bool = True, support: SupportMasker | None = None) -> torch.Tensor:
     """(B, N) affordance: the mean over `flows` of their maps on random subsets (see the module doc). The
-    first flow's config gives the subset size and count and the calibration (skipped if not `calibrated`).
-    A cloud of at most that size is sampled whole by every flow."""
+    first flow's config gives the subset size and count and the calibration (skipped if not `calibrated`), and
+    a calibrated map is set to 0 where `support` (a support segmenter, support.py) sees support. A cloud of at
+    most that size is sampled whole by every flow."""
     if not flows:
         raise ValueError("predict_on_subsets needs at least one AFM")
     raw = _averaged(flows, points, text, direction, steps, generator, temperature, normals)
-    return calibrate(raw, points, flows[0].cfg.calibration) if calibrated else raw
+    if not calibrated:
+        return raw
+    maps = calibrate(raw, points, flows[0].cfg.calibration)
+    return maps if support is None else maps.masked_fill(support.support_mask(points, normals), 0.0)
 
 
 def _averaged(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
@@ -59,12 +69,7 @@ def _averaged(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.
         return torch.stack(maps).mean(dim=0)
     share = subsets_per_flow(k, len(flows))
     k = share * len(flows)
-    keys = torch.rand((b * k, n), generator=generator, device=points.device)
-    pick = keys.argsort(dim=-1)[:, :m]  # (B k, m) distinct random points per subset
-    clouds = points.repeat_interleave(k, dim=0)
-    subs = torch.gather(clouds, 1, pick[..., None].expand(-1, -1, 3))
-    sub_normals = None if normals is None else torch.gather(normals.repeat_interleave(k, dim=0), 1,
-                                                            pick[..., None].expand(-1, -1, 3))
+    clouds, subs, sub_normals = random_subsets(points, normals, m, k, generator)
     # subset j of cloud i sits at row i k + j; flow f takes the subsets j = f share .. (f + 1) share - 1
     rows = torch.arange(b * k, device=points.device).view(b, len(flows), share)
     maps = torch.empty(b * k, m, device=points.device, dtype=points.dtype)
@@ -73,8 +78,28 @@ def _averaged(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.
         maps[r] = flow.sample(subs[r], text.repeat_interleave(share, dim=0),
                               direction.repeat_interleave(share, dim=0), steps, generator, temperature,
                               None if sub_normals is None else sub_normals[r])
-    nearest = nearest_subset_point(clouds, subs)  # (B k, N)
-    return torch.gather(maps, 1, nearest).view(b, k, n).mean(dim=1)
+    return spread_mean(maps, clouds, subs, k)
+
+
+def random_subsets(points: torch.Tensor, normals: torch.Tensor | None, size: int, count: int,
+                   generator: torch.Generator | None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+    """(clouds (B count, N, 3): each cloud repeated, subsets (B count, size, 3), their normals or None):
+    `count` subsets of `size` distinct random points of each cloud (B, N, 3); subset j of cloud i at row i count + j."""
+    b, n, _ = points.shape
+    keys = torch.rand((b * count, n), generator=generator, device=points.device)
+    pick = keys.argsort(dim=-1)[:, :size, None].expand(-1, -1, 3)
+    clouds = points.repeat_interleave(count, dim=0)
+    subs = torch.gather(clouds, 1, pick)
+    sub_normals = None if normals is None else torch.gather(normals.repeat_interleave(count, dim=0), 1, pick)
+    return clouds, subs, sub_normals
+
+
+def spread_mean(values: torch.Tensor, clouds: torch.Tensor, subsets: torch.Tensor, count: int) -> torch.Tensor:
+    """(B, N): per-subset-point values (B count, size) spread to every cloud point by its nearest subset point,
+    then averaged over each cloud's `count` subsets (random_subsets' layout)."""
+    nearest = nearest_subset_point(clouds, subsets)  # (B count, N)
+    b = clouds.shape[0] // count
+    return torch.gather(values, 1, nearest).view(b, count, clouds.shape[1]).mean(dim=1)
 
 
 def nearest_subset_point(clouds: torch.Tensor, subsets: torch.Tensor) -> torch.Tensor:

@@ -50,6 +50,7 @@ class SceneMaps:
     points: np.ndarray  # (N, 3)
     raw: torch.Tensor  # (G, N) uncalibrated AFM maps, one per group
     truth: torch.Tensor  # (G, N) ground-truth affordance
+    support: torch.Tensor | None = None  # (N,) True where the AFM's support segmenter gates the map to 0
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,7 @@ class SceneInputs:
     text: list[torch.Tensor]  # one (1, D) sentence feature per group
     direction: list[torch.Tensor]  # one (1, 6) one-hot per group
     truth: torch.Tensor  # (G, N) ground-truth affordance
+    support: torch.Tensor | None = None  # (N,) where the AFM's support segmenter gates the map, if it has one
 
 
 def scene_inputs(afm: torch.nn.Module, data: Path, scenes: Sequence[dict]) -> list[SceneInputs]:
@@ -81,11 +83,13 @@ def scene_inputs(afm: torch.nn.Module, data: Path, scenes: Sequence[dict]) -> li
         meta = z["meta"]
         pts = torch.from_numpy(z["points"])[None]
         groups = meta["groups"]
+        normals = afm.cloud_normals(pts)
         out.append(SceneInputs(
-            pts, afm.cloud_normals(pts),
+            pts, normals,
             [afm.sentence_features(text, g["sentences"][0], meta["category"]) for g in groups],
             [direction_one_hot(g["direction"])[None] for g in groups],
-            torch.from_numpy(z["affordance"].astype(np.float32))))
+            torch.from_numpy(z["affordance"].astype(np.float32)),
+            None if afm.support is None else afm.support.support_mask(pts, normals)[0]))
     return out
 
 
@@ -97,8 +101,13 @@ def raw_maps(afm: torch.nn.Module, inputs: Sequence[SceneInputs], temperature: f
     for s in tqdm(inputs, desc=f"maps at temperature {temperature:g}"):
         maps = [afm.predict(s.points, feats, direction, steps, gen, temperature, s.normals, calibrated=False)[0]
                 for feats, direction in zip(s.text, s.direction, strict=True)]
-        out.append(SceneMaps(s.points[0].numpy(), torch.stack(maps), s.truth))
+        out.append(SceneMaps(s.points[0].numpy(), torch.stack(maps), s.truth, s.support))
     return out
+
+
+def marked(scene: SceneMaps, hits: torch.Tensor) -> torch.Tensor:
+    """(G, N) float: the points a calibrated map marks (`hits`, bool), none on the scene's gated support."""
+    return (hits if scene.support is None else hits & ~scene.support).float()
 
 
 def smoothings(scene: SceneMaps, neighbours: Sequence[int]) -> Iterator[tuple[int, torch.Tensor]]:
@@ -116,7 +125,7 @@ def score_grid(scenes: Sequence[SceneMaps], levels: Sequence[float], neighbours:
     for s in scenes:
         for k, maps in smoothings(s, neighbours):
             for lv in levels:  # calibrated >= 0.5 exactly where the smoothed raw map >= lv
-                ious[(k, lv)] += point_iou((maps >= lv).float(), s.truth, IOU_THRESHOLD).tolist()
+                ious[(k, lv)] += point_iou(marked(s, maps >= lv), s.truth, IOU_THRESHOLD).tolist()
     return {key: float(np.mean(v)) for key, v in ious.items()}
 
 
@@ -125,7 +134,7 @@ def score_otsu(scenes: Sequence[SceneMaps], neighbours: Sequence[int], fallback:
     ious: dict[int, list[float]] = {k: [] for k in neighbours}
     for s in scenes:
         for k, maps in smoothings(s, neighbours):
-            ious[k] += point_iou((maps >= otsu_levels(maps, fallback)).float(), s.truth, IOU_THRESHOLD).tolist()
+            ious[k] += point_iou(marked(s, maps >= otsu_levels(maps, fallback)), s.truth, IOU_THRESHOLD).tolist()
     return {k: float(np.mean(v)) for k, v in ious.items()}
 
 
@@ -157,6 +166,7 @@ def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) ->
     mine = next(r for r in rows if r.temperature == own.temperature and r.neighbours == own.smoothing_neighbours
                 and r.level == own.calibration_level and r.otsu == own.otsu_level)
     return {"afm": str(afm_path), "split": cfg.split, "objects": cfg.objects, "mean_map": cfg.mean_map,
+            "support_gate": afm.support is not None,
             "scenes": len(scenes), "maps": maps_scored, "iou_threshold": IOU_THRESHOLD, "config": asdict(cfg),
             "best": asdict(rows[0]), "own_settings": asdict(mine), "rows": [asdict(r) for r in rows]}
 

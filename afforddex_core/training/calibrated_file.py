@@ -1,5 +1,6 @@
 """Write an AFM checkpoint with other inference settings (`afforddex calibrate-afm`): the starting-noise
-temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`; and a GFM
+temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`, and a support
+segmenter that gates the map (affordance/support.py); and a GFM
 checkpoint with another starting-noise temperature (`afforddex calibrate-gfm`).
 
 The weights, train config and data hash are the source's (model.pt, last.pt or an epoch checkpoint, kept in
@@ -24,6 +25,7 @@ class InferenceSettings:
     chosen_on: str = ""  # what the settings were chosen on (a tuning JSON, a split), for the card
     mean_map: bool | None = None  # the one-step mean map (AFMConfig.mean_map); None: keep the source's
     otsu: bool | None = None  # each map's Otsu level (AFMConfig.otsu_level); None: keep the source's
+    support: str | None = None  # a support segmenter checkpoint to embed (affordance/support.py); None: keep the source's
 
 
 def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
@@ -58,8 +60,21 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
               "neighbours": cfg.get("smoothing_neighbours", 0), "mean_map": cfg.get("mean_map", False),
               "otsu": cfg.get("otsu_level", False)}
     recorded_calibration(record)  # refuses bad values
+    if settings.support is not None:
+        state["support"] = support_entry(checkpoint.load(Path(settings.support)), settings.support)
+    record["support"] = state["support"]["source"] if "support" in state else None
     state["model_config"], state["calibration"] = cfg, record
     return state
+
+
+def support_entry(source: dict, source_path: str) -> dict:
+    """What an AFM file keeps of a support segmenter checkpoint (weights in half precision, config, provenance)."""
+    if source.get("kind") != "support":
+        raise ValueError(f"{source_path} is a {source.get('kind')!r} checkpoint; --support takes a support "
+                         "segmenter (`afforddex train support`)")
+    state = checkpoint.inference_state(source)
+    return {"source": source_path, **{k: state[k] for k in ("model", "model_config", "train_config", "data_hash",
+                                                             "metrics") if k in state}}
 
 
 def recorded_calibration(record: dict) -> MapCalibration:

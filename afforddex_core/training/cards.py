@@ -15,7 +15,8 @@ def write_card(run: Path, command: str) -> Path:
     cfg, metrics = ck["train_config"], ck.get("metrics", {})
     rows = list(csv.DictReader((run / "metrics.csv").open())) if (run / "metrics.csv").exists() else []
     kind = {"afm": "Affordance Flow Matching", "gfm": "Grasp Flow Matching",
-            "evaluator": "Contrastive grasp-guidance evaluator"}[ck["kind"]]
+            "evaluator": "Contrastive grasp-guidance evaluator",
+            "support": "Support segmenter (shelf or table against object)"}[ck["kind"]]
     if ck["kind"] == "gfm" and not cfg.get("use_affordance", True):
         kind += " (language only: no affordance)"
     if cfg.get("target", "affordance") != "affordance":
@@ -80,12 +81,24 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
              f"{recorded_calibration(cal).words()} "
              "(affordance/calibration.py)",
              f"- settings chosen on: {cal['chosen_on'] or 'given by hand'}",
+             *_support_lines(state),
              f"- command: `{command}`",
              f"- training time of the weights: {float(state.get('seconds', 0.0)) / 60:.1f} min",
              "", "Training's own metrics at that epoch: " + ", ".join(f"{k} {_fmt(v)}" for k, v in metrics.items()), ""]
     card = out.with_suffix(".md")
     card.write_text("\n".join(lines))
     return card
+
+
+def _support_lines(state: dict) -> list[str]:
+    """The card's line on an embedded support segmenter (affordance/support.py), if the AFM file has one."""
+    if "support" not in state:
+        return []
+    sup = state["support"]
+    cfg, metrics = sup.get("train_config", {}), sup.get("metrics", {})
+    return [f"- support gate: the map is 0 where the support segmenter `{sup['source']}` (split `{cfg.get('split')}`, "
+            f"{cfg.get('epochs')} epochs, seed {cfg.get('seed')}; validation support IoU "
+            f"{_fmt(metrics.get('val_support_iou', 'n/a'))}) sees shelf or table (affordance/support.py)"]
 
 
 def note_gfm_temperature(out: Path, state: dict, command: str) -> Path:

@@ -8,14 +8,14 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
-MODELS = ("afm", "gfm", "evaluator")
+MODELS = ("afm", "gfm", "evaluator", "support")
 TARGETS = ("affordance", "contact", "part")  # the per-point map AFM learns and GFM is conditioned on
 OBJECTIVES = ("flow", "ddpm")  # GFM: flow matching (ours) or the DDPM baseline on the same network
 
 
 @dataclass(frozen=True)
 class TrainConfig:
-    model: str  # afm | gfm | evaluator
+    model: str  # afm | gfm | evaluator | support (the support segmenter, affordance/support.py)
     data: str  # a rebuilt scene directory (index.json + scenes/)
     out: str  # run directory: checkpoints, metrics.csv, card.md
     split: str = "open_set_a"
@@ -56,7 +56,7 @@ class TrainConfig:
             raise ValueError("objective, penetration_loss and use_affordance are GFM options")
         if self.model != "afm" and (self.normals or self.mask_category or self.augment):
             raise ValueError("normals, mask_category and augment are AFM options")
-        if self.model == "evaluator" and self.target != "affordance":
+        if self.model in ("evaluator", "support") and self.target != "affordance":
             raise ValueError("target is an AFM and GFM option")
         if not self.penetration_loss >= 0:
             raise ValueError(f"penetration_loss must be >= 0, got {self.penetration_loss}")
@@ -71,7 +71,9 @@ class TrainConfig:
 
 
 def defaults_for(model: str) -> dict:
-    """The per-model defaults that differ from TrainConfig's: the shipped models' schedules."""
+    """The per-model defaults that differ from TrainConfig's: the shipped models' schedules (learning rates, when
+    given, replace the paper's 2e-4 -> 2e-5)."""
     return {"afm": {"batch": 16, "points": 1024, "epochs": 5},
             "gfm": {"batch": 64, "points": 512, "epochs": 8},
-            "evaluator": {"batch": 64, "points": 512, "epochs": 10}}[model]
+            "evaluator": {"batch": 64, "points": 512, "epochs": 10},
+            "support": {"batch": 16, "points": 1024, "epochs": 20, "lr": 1e-3, "lr_min": 1e-4}}[model]

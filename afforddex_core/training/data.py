@@ -123,6 +123,24 @@ class AffordanceItems(_Scenes):
                 "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}
 
 
+class SupportItems(_Scenes):
+    """Support segmenter items: one per scene, a random subset of `points` scene points (fixed per item for
+    validation), their normals and labels, 1 on the support (shelf or table), 0 on the object."""
+
+    def _items(self, scene: dict) -> list[tuple]:
+        return [(scene["scene"],)]
+
+    def sentences(self) -> list[str]:
+        return []  # the segmenter reads no text
+
+    def __getitem__(self, i: int) -> dict:
+        z = self._scene(self.items[i][0])
+        n = len(z["points"])
+        pick = self._rng(i).choice(n, size=self.points, replace=n < self.points)
+        return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(z["normals"][pick]),
+                "support": torch.from_numpy((z["object_label"][pick] != 0).astype(np.float32))}
+
+
 class GraspItems(_Scenes):
     def _items(self, scene: dict) -> list[tuple]:
         return [(scene["scene"], k) for k in range(scene["grasps"])]

@@ -157,7 +157,7 @@ def _validate(task: Task, items, cfg: TrainConfig) -> dict[str, float]:
     sums: dict[str, float] = {}
     count = 0
     for batch in DataLoader(items, batch_size=cfg.batch, collate_fn=collate):
-        n = len(batch["text"])
+        n = len(batch["points"])  # every kind's items carry their cloud
         for k, v in task.validate(batch, generator).items():
             sums[k] = sums.get(k, 0.0) + v * n
         count += n

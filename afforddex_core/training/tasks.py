@@ -11,6 +11,7 @@ from torch import nn
 
 from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
 from afforddex_core.affordance.metrics import point_iou
+from afforddex_core.affordance.support import SupportConfig, SupportSegmenter
 from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator, hand_object_cloud
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
@@ -20,7 +21,7 @@ from afforddex_core.hand.model import HandModel
 from afforddex_core.nn import diffusion
 from afforddex_core.nn.flow import interpolate, one_step_estimate, sample_times
 from afforddex_core.training.config import TrainConfig
-from afforddex_core.training.data import AffordanceItems, EvaluatorItems, GraspItems, _Scenes
+from afforddex_core.training.data import AffordanceItems, EvaluatorItems, GraspItems, SupportItems, _Scenes
 from afforddex_core.training.samplers import CategoryBatchSampler
 from afforddex_core.training.sentences import SentenceTable
 from afforddex_core.training.shape_augment import ShapeAugment
@@ -159,9 +160,30 @@ class EvaluatorTask(Task):
         return {"loss": float(loss), "batch_top1": float(hit.float().mean())}
 
 
+class SupportTask(Task):
+    """The support segmenter (affordance/support.py) on the scenes' object labels."""
+
+    def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
+        super().__init__(cfg, sentences)
+        self.model = SupportSegmenter(SupportConfig(subset_points=cfg.points))
+
+    def loss(self, batch, model, generator):
+        dev = next(model.parameters()).device
+        return {"total": model.loss(batch["points"].to(dev), batch["normals"].to(dev), batch["support"].to(dev))}
+
+    def validate(self, batch, generator):
+        dev = next(self.model.parameters()).device
+        truth = batch["support"].to(dev)
+        logits = self.model.logits(batch["points"].to(dev), batch["normals"].to(dev))
+        seen = logits > 0
+        accuracy = (seen == (truth > 0.5)).float().mean()
+        return {"loss": float(nn.functional.binary_cross_entropy_with_logits(logits, truth)),
+                "accuracy": float(accuracy), "support_iou": float(point_iou(seen.float(), truth).mean())}
+
+
 def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Scenes, _Scenes]:
     """(training items, validation items, fixed subsets)."""
-    kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems}[cfg.model]
+    kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems, "support": SupportItems}[cfg.model]
     augment = {"augment": ShapeAugment()} if cfg.augment else {}  # AFM only (TrainConfig checks)
     return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category,
                  **augment),
@@ -170,4 +192,4 @@ def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Sc
 
 
 def make_task(cfg: TrainConfig, sentences: SentenceTable) -> Task:
-    return {"afm": AFMTask, "gfm": GFMTask, "evaluator": EvaluatorTask}[cfg.model](cfg, sentences)
+    return {"afm": AFMTask, "gfm": GFMTask, "evaluator": EvaluatorTask, "support": SupportTask}[cfg.model](cfg, sentences)

@@ -1,0 +1,125 @@
+"""The support gate: a support segmenter's mask zeroes the AFM's calibrated map there, travels inside the AFM
+file (`calibrate-afm --support`), and `tune-afm` scores the gated maps."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import torch
+from test_afm_ensemble import _constant_flow, _inputs, _save
+
+from afforddex_core.affordance.metrics import point_iou
+from afforddex_core.affordance.subsets import predict_on_subsets
+from afforddex_core.affordance.support import SupportConfig, SupportSegmenter, gate
+from afforddex_core.eval.afm_tuning import SceneMaps, score_grid
+from afforddex_core.model_files import load_model
+from afforddex_core.nn.pointnet2 import PointNet2Config, SAScale
+from afforddex_core.training import checkpoint
+from afforddex_core.training.calibrated_file import InferenceSettings, write_calibrated
+
+SMALL_SUPPORT = SupportConfig(subset_points=64, subsets=2, pointnet=PointNet2Config(
+    in_features=3, centres=(16, 4), scales=((SAScale(0.1, 8, (16, 16)),), (SAScale(0.3, 8, (16, 32)),)),
+    out_features=16))
+
+
+class _BelowZ:
+    """A support mask by height: what predict_on_subsets asks of a segmenter."""
+
+    def __init__(self, z: float) -> None:
+        self.z = z
+
+    def support_mask(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> torch.Tensor:
+        return points[..., 2] < self.z
+
+
+def _segmenter(bias: float) -> SupportSegmenter:
+    """A real segmenter whose every point has support logit `bias`."""
+    seg = SupportSegmenter(SMALL_SUPPORT).eval()
+    torch.nn.init.zeros_(seg.head.weight)
+    torch.nn.init.constant_(seg.head.bias, bias)
+    return seg
+
+
+def _save_support(seg: SupportSegmenter, path) -> None:
+    checkpoint.save_atomic({"format": checkpoint.FORMAT, "kind": "support", "model": seg.state_dict(),
+                            "model_config": seg.cfg.to_dict(), "train_config": {"split": "close_set", "epochs": 1,
+                                                                                 "seed": 0},
+                            "data_hash": "0" * 40, "metrics": {"val_support_iou": 0.9}}, path)
+
+
+def test_the_calibrated_map_is_zero_exactly_on_the_gated_points():
+    points, text, direction = _inputs()
+    flow = _constant_flow(0.8)
+    got = predict_on_subsets((flow,), points, text, direction, temperature=0.0, support=_BelowZ(0.05))
+    low = points[..., 2] < 0.05
+    assert 0 < int(low.sum()) < low.numel()
+    assert torch.all(got[low] == 0.0) and torch.allclose(got[~low], torch.full_like(got[~low], 0.8), atol=1e-5)
+    raw = predict_on_subsets((flow,), points, text, direction, temperature=0.0, calibrated=False,
+                             support=_BelowZ(0.05))
+    assert torch.allclose(raw, torch.full_like(raw, 0.8), atol=1e-5)  # a raw map is never gated
+
+
+@pytest.mark.parametrize("bias", [-5.0, 5.0])
+def test_a_segmenter_that_sees_no_support_or_only_support_leaves_the_map_alone(bias):
+    points = _inputs()[0]
+    mask = _segmenter(bias).support_mask(points)
+    assert not bool(mask.any())  # all support would leave nothing to grasp: not gated either
+    maps = torch.rand(1, points.shape[1])
+    assert torch.equal(gate(maps, mask), maps) and torch.equal(gate(maps, None), maps)
+
+
+def test_the_probability_does_not_touch_the_callers_random_stream():
+    points = _inputs(n=300)[0]
+    seg = SupportSegmenter(SMALL_SUPPORT).eval()
+    torch.manual_seed(3)
+    before = torch.rand(4)
+    torch.manual_seed(3)
+    first = seg.probability(points)
+    after = torch.rand(4)
+    assert torch.equal(before, after) and torch.equal(first, seg.probability(points))
+    assert first.shape == (1, 300) and bool(((first >= 0) & (first <= 1)).all())
+
+
+def test_calibrate_afm_embeds_the_segmenter_and_every_predict_is_gated(tmp_path):
+    afm_path, sup_path, out = tmp_path / "afm.pt", tmp_path / "support.pt", tmp_path / "gated.pt"
+    _save(_constant_flow(0.8), afm_path, 0)
+    points, text, direction = _inputs()
+    normals = torch.nn.functional.normalize(torch.randn_like(points), dim=-1)
+    torch.manual_seed(0)
+    seg = SupportSegmenter(SMALL_SUPPORT).eval()
+    middle = float(seg.probability(points, normals).median())  # its threshold there: some points gated, not all
+    gating = SupportSegmenter(dataclasses.replace(SMALL_SUPPORT, threshold=middle)).eval()
+    gating.load_state_dict(seg.state_dict())
+    _save_support(gating, sup_path)
+    state = write_calibrated(afm_path, InferenceSettings(support=str(sup_path)), out)
+    assert state["calibration"]["support"] == str(sup_path)
+    afm, meta = load_model(out)
+    assert isinstance(afm.support, SupportSegmenter) and "support" in meta
+    got = afm.predict(points, text, direction, temperature=0.0, normals=normals)
+    mask = afm.support.support_mask(points, normals)
+    assert 0 < int(mask.sum()) < mask.numel()
+    # the file keeps half-precision weights: 0.8 to about 1e-4
+    assert torch.all(got[mask] == 0.0) and torch.allclose(got[~mask], torch.full_like(got[~mask], 0.8), atol=1e-3)
+    again = write_calibrated(out, InferenceSettings(level=0.4), tmp_path / "again.pt")  # kept when calibrated again
+    assert "support" in again and again["calibration"]["support"] == str(sup_path)
+    plain, _ = load_model(afm_path)
+    assert plain.support is None
+
+
+def test_calibrate_afm_refuses_a_support_file_of_another_kind(tmp_path):
+    afm_path = tmp_path / "afm.pt"
+    _save(_constant_flow(0.5), afm_path, 0)
+    with pytest.raises(ValueError, match="support segmenter"):
+        write_calibrated(afm_path, InferenceSettings(support=str(afm_path)), tmp_path / "out.pt")
+
+
+def test_the_tuning_grid_scores_the_gated_maps():
+    gen = torch.Generator().manual_seed(1)
+    points = torch.rand(200, 3, generator=gen)
+    raw, truth = torch.rand(3, 200, generator=gen), (torch.rand(3, 200, generator=gen) > 0.6).float()
+    support = points[:, 2] < 0.3
+    plain = score_grid([SceneMaps(points.numpy(), raw, truth)], [0.5], [0])[(0, 0.5)]
+    gated = score_grid([SceneMaps(points.numpy(), raw, truth, support)], [0.5], [0])[(0, 0.5)]
+    want = point_iou(((raw >= 0.5) & ~support).float(), truth).mean()
+    assert gated == pytest.approx(float(want)) and gated != pytest.approx(plain)
