@@ -11,7 +11,7 @@ from test_afm_ensemble import _constant_flow, _inputs, _save
 
 from afforddex_core.affordance.metrics import point_iou
 from afforddex_core.affordance.subsets import predict_on_subsets
-from afforddex_core.affordance.support import SupportConfig, SupportSegmenter, gate
+from afforddex_core.affordance.support import SupportConfig, SupportSegmenter
 from afforddex_core.eval.afm_tuning import SceneMaps, score_grid
 from afforddex_core.model_files import load_model
 from afforddex_core.nn.pointnet2 import PointNet2Config, SAScale
@@ -19,7 +19,7 @@ from afforddex_core.training import checkpoint
 from afforddex_core.training.calibrated_file import InferenceSettings, write_calibrated
 
 SMALL_SUPPORT = SupportConfig(subset_points=64, subsets=2, pointnet=PointNet2Config(
-    in_features=3, centres=(16, 4), scales=((SAScale(0.1, 8, (16, 16)),), (SAScale(0.3, 8, (16, 32)),)),
+    in_features=6, centres=(16, 4), scales=((SAScale(0.1, 8, (16, 16)),), (SAScale(0.3, 8, (16, 32)),)),
     out_features=16))
 
 
@@ -62,11 +62,12 @@ def test_the_calibrated_map_is_zero_exactly_on_the_gated_points():
 
 @pytest.mark.parametrize("bias", [-5.0, 5.0])
 def test_a_segmenter_that_sees_no_support_or_only_support_leaves_the_map_alone(bias):
-    points = _inputs()[0]
-    mask = _segmenter(bias).support_mask(points)
-    assert not bool(mask.any())  # all support would leave nothing to grasp: not gated either
-    maps = torch.rand(1, points.shape[1])
-    assert torch.equal(gate(maps, mask), maps) and torch.equal(gate(maps, None), maps)
+    points, text, direction = _inputs()
+    seg = _segmenter(bias)
+    assert not bool(seg.support_mask(points).any())  # all support would leave nothing to grasp: not gated either
+    flow = _constant_flow(0.7)
+    got = predict_on_subsets((flow,), points, text, direction, temperature=0.0, support=seg)
+    assert torch.allclose(got, torch.full_like(got, 0.7), atol=1e-5)
 
 
 def test_the_probability_does_not_touch_the_callers_random_stream():

@@ -154,6 +154,29 @@ def test_the_evaluator_learns_to_tell_grasp_groups_apart_on_the_tiny_dataset(tin
     assert torch.allclose(text.norm(dim=-1), torch.ones(3))
 
 
+def test_the_support_segmenter_learns_the_tiny_knifes_shelf_and_loads(tiny, tmp_path):
+    """Its cross-entropy goes down on the tiny dataset (the knife lies on the cylindrical base), its labels are the
+    scenes' shelf points, and the checkpoint loads as a segmenter that gives a probability per point."""
+    from afforddex_core.affordance.support import SupportSegmenter
+    from afforddex_core.training.data import SupportItems, split_objects
+
+    torch.set_num_threads(cpu_threads())
+    train_objects = split_objects(tiny, "close_set")[0]
+    items = SupportItems(tiny, train_objects, 256)
+    shelf = [float(items[i]["support"].mean()) for i in range(len(items))]
+    assert len(items) == 8 and max(shelf) > 0.2 and min(shelf) == 0.0  # the knife's scenes, and the others
+    cfg = TrainConfig(model="support", data=str(tiny), out=str(tmp_path / "sup"), split="close_set", epochs=6,
+                      batch=4, points=256, lr=1e-3, lr_min=1e-4)
+    train(cfg, log=lambda _: None)
+    losses = _losses(tmp_path / "sup")
+    assert np.mean(losses[-2:]) < np.mean(losses[:2]), losses
+    model, meta = load_model(tmp_path / "sup" / "model.pt")
+    assert meta["kind"] == "support" and isinstance(model, SupportSegmenter) and not model.training
+    z = load_scene(str(tiny / "scenes" / f"{items.items[0][0]}.npz"))
+    p = model.probability(torch.from_numpy(z["points"])[None], torch.from_numpy(z["normals"])[None])
+    assert p.shape == (1, len(z["points"])) and bool(((p >= 0) & (p <= 1)).all())
+
+
 def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
     """The benchmark's baselines: maps of another kind (contact, part), DDPM, a training penetration loss."""
     from afforddex_core.training.cards import write_card

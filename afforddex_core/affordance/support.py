@@ -3,7 +3,7 @@
 The dataset's long tools lie on a cylindrical base, pens and toothbrushes stand in a holder, headphones on a
 stand (data/builder supports), and those shelves are in the cloud the AFM reads. An affordance is a place on
 the object; an AFM file that carries a segmenter (`afforddex calibrate-afm --support`) sets its map to 0 where
-the segmenter sees support (`gate`). The network is a PointNet++ like the AFM's, on the cloud's xyz (in the
+the segmenter sees support (subsets.predict_on_subsets). The network is a PointNet++ like the AFM's, on the cloud's xyz (in the
 networks' cloud frame) with the normals and xyz as point features, and a linear head giving each point's support logit; it is trained by
 binary cross-entropy on the scenes' object labels (`afforddex train support`). Clouds larger than the training
 subsets are seen as random subsets of that size, as the AFM sees them (subsets.py), each point's probability
@@ -29,7 +29,7 @@ SUBSET_SEED = 0  # the segmenter's subsets are the same for the same cloud, what
 class SupportConfig:
     subset_points: int = 1024
     subsets: int = 4
-    threshold: float = 0.5  # support probability above which `gate` zeroes the map
+    threshold: float = 0.5  # support probability above which an AFM's map is set to 0 (subsets.py)
     # point features: the normals and the point's place in the cloud frame (PointNet++ sees only offsets
     # otherwise, and a shelf is told from an object mostly by where it lies: under and around it)
     pointnet: PointNet2Config = field(default_factory=lambda: PointNet2Config(in_features=6))
@@ -74,7 +74,3 @@ class SupportSegmenter(nn.Module):
         mask = self.probability(points, normals) > self.cfg.threshold
         return mask & ~mask.all(dim=1, keepdim=True)
 
-
-def gate(maps: torch.Tensor, support: torch.Tensor | None) -> torch.Tensor:
-    """(B, N) maps set to 0 where `support` (B, N) is True; unchanged without a mask."""
-    return maps if support is None else maps.masked_fill(support, 0.0)
