@@ -3,11 +3,12 @@
 The dataset's long tools lie on a cylindrical base, pens and toothbrushes stand in a holder, headphones on a
 stand (data/builder supports), and those shelves are in the cloud the AFM reads. An affordance is a place on
 the object; an AFM file that carries a segmenter (`afforddex calibrate-afm --support`) sets its map to 0 where
-the segmenter sees support (subsets.predict_on_subsets). The network is a PointNet++ like the AFM's, on the cloud's xyz (in the
-networks' cloud frame) with the normals and xyz as point features, and a linear head giving each point's support logit; it is trained by
-binary cross-entropy on the scenes' object labels (`afforddex train support`). Clouds larger than the training
-subsets are seen as random subsets of that size, as the AFM sees them (subsets.py), each point's probability
-averaged over them; the subsets come from the segmenter's own generator, so a caller's random stream is untouched.
+the segmenter sees support (subsets.predict_on_subsets). The network is a PointNet++ like the AFM's on the
+cloud in the networks' cloud frame, each point's normal and place as its point features, and a linear head
+giving each point's support logit; it is trained by binary cross-entropy on the scenes' object labels
+(`afforddex train support`). Clouds larger than the training subsets are seen as random subsets of that size,
+as the AFM sees them (subsets.py), each point's probability averaged over them; the subsets come from the
+segmenter's own generator, so a caller's random stream is untouched.
 """
 
 from __future__ import annotations
