@@ -50,9 +50,9 @@ def positions(msg: JointState) -> np.ndarray:
     return np.asarray(msg.position)[[list(msg.name).index(n) for n in NAMES]]
 
 
-def settled(probe, goal, tol=1e-3):
+def settled(probe, goal, tol=1e-3, timeout=2.0):
     """The latest received state reaches `goal` (states may arrive a little after the DONE status)."""
-    wait_for(lambda: np.max(np.abs(positions(probe.messages("/joint_states")[-1]) - goal)) <= tol, 2.0,
+    wait_for(lambda: np.max(np.abs(positions(probe.messages("/joint_states")[-1]) - goal)) <= tol, timeout,
              f"the arm to rest at {np.round(goal, 3)}")
 
 
@@ -160,19 +160,25 @@ def test_rejections_leave_the_arm_still_and_say_why(arm, case):
 
 
 def test_new_trajectory_preempts_the_running_one(arm):
+    """Judged by the driver's own stamps, not by when the probe gets the states: a loaded test process can
+    receive them seconds late, which must not decide whether the second trajectory came mid-motion."""
     probe, pub, _ = arm
     first = HOME + np.array([1.0, 0, 0, 0, 0, 0])
     second = HOME + np.array([0, 0.3, 0, 0, 0, 0])
-    pub.publish(trajectory([(2.0, first)]))
-    wait_for(lambda: positions(probe.messages("/joint_states")[-1])[0] > HOME[0] + 0.2, 5, "the first motion")
-    mid = positions(probe.messages("/joint_states")[-1])
+    pub.publish(trajectory([(8.0, first)]))
+    wait_for(lambda: any(s.reason == "accepted" for s in probe.messages("/joint_trajectory_controller/status")),
+             10, "the first trajectory accepted")
+    time.sleep(2.0)  # a quarter of the first motion, and more when the status came late
     pub.publish(trajectory([(1.0, second)]))
-    wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 10, "DONE")
-    assert any("preempted" in s.reason for s in probe.messages("/joint_trajectory_controller/status"))
-    settled(probe, second)
-    assert 0.2 < mid[0] - HOME[0] < 0.9, "preemption should happen mid-motion"
+    wait_for(lambda: (s := last_status(probe)) and s.state == TrajectoryControllerStatus.DONE, 20, "DONE")
+    preempts = [s for s in probe.messages("/joint_trajectory_controller/status") if "preempted" in s.reason]
+    assert preempts, "the second trajectory did not preempt the first"
+    settled(probe, second, timeout=10.0)
+    msgs = sorted(probe.messages("/joint_states"), key=lambda m: time_to_s(m.header.stamp))
+    switch = time_to_s(preempts[0].header.stamp)
+    mid = positions([m for m in msgs if time_to_s(m.header.stamp) <= switch][-1])
+    assert 0.02 < mid[0] - HOME[0] < 0.98, f"preemption should happen mid-motion, joint 1 at {mid[0] - HOME[0]:.3f}"
     # the path is continuous across the switch: between any two states, no joint moved faster than its limit
-    msgs = probe.messages("/joint_states")
     qs = np.array([positions(m) for m in msgs])
     ts = np.array([time_to_s(m.header.stamp) for m in msgs])
     speed = np.abs(np.diff(qs, axis=0)) / np.diff(ts)[:, None]
