@@ -96,6 +96,8 @@ def calibrate_afm(
                               "then only for a map with one value), or one level for every map"),
     support: Path = typer.Option(None, help="a support segmenter (`afforddex train support`) to embed: the map is "
                                  "then 0 on what it sees as shelf or table"),
+    support_threshold: float = typer.Option(None, help="support probability above which the map is 0, in (0, 1) "
+                                            "(default: the segmenter's own, 0.5)"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
     from afforddex_core.training.calibrated_file import InferenceSettings, recorded_calibration, write_calibrated
@@ -114,7 +116,7 @@ def calibrate_afm(
                                      neighbours if neighbours is not None else best.get("neighbours"), chosen_on,
                                      mean_map if mean_map is not None else tuning_sampler,
                                      otsu if otsu is not None else (bool(best.get("otsu", False)) if best else None),
-                                     None if support is None else str(support))
+                                     None if support is None else str(support), support_threshold)
         state = write_calibrated(afm, settings, out)
     except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
         typer.echo(f"error: {e}", err=True)

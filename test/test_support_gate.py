@@ -124,3 +124,28 @@ def test_the_tuning_grid_scores_the_gated_maps():
     gated = score_grid([SceneMaps(points.numpy(), raw, truth, support)], [0.5], [0])[(0, 0.5)]
     want = point_iou(((raw >= 0.5) & ~support).float(), truth).mean()
     assert gated == pytest.approx(float(want)) and gated != pytest.approx(plain)
+
+
+def test_the_support_threshold_is_set_at_calibration_and_checked(tmp_path):
+    afm_path, sup_path, out = tmp_path / "afm.pt", tmp_path / "support.pt", tmp_path / "gated.pt"
+    _save(_constant_flow(0.8), afm_path, 0)
+    points, _, _ = _inputs()
+    normals = torch.nn.functional.normalize(torch.randn_like(points), dim=-1)
+    torch.manual_seed(0)
+    seg = SupportSegmenter(SMALL_SUPPORT).eval()
+    _save_support(seg, sup_path)
+    probability = seg.probability(points, normals)
+    level = float(probability.quantile(0.25))  # three quarters of the points above it
+    state = write_calibrated(afm_path, InferenceSettings(support=str(sup_path), support_threshold=level), out)
+    assert state["calibration"]["support_threshold"] == pytest.approx(level)
+    afm, _ = load_model(out)
+    assert afm.support.cfg.threshold == pytest.approx(level)
+    gated = afm.support.support_mask(points, normals).float().mean().item()
+    assert 0.6 < gated < 0.9  # its own level would gate by its own probabilities, not by this one
+    kept = write_calibrated(out, InferenceSettings(level=0.4), tmp_path / "again.pt")  # kept when calibrated again
+    assert kept["support"]["model_config"]["threshold"] == pytest.approx(level)
+    assert checkpoint.load(sup_path)["model_config"]["threshold"] == SMALL_SUPPORT.threshold  # the source untouched
+    with pytest.raises(ValueError, match="needs a support segmenter"):
+        write_calibrated(afm_path, InferenceSettings(support_threshold=0.7), tmp_path / "none.pt")
+    with pytest.raises(ValueError, match=r"in \(0, 1\)"):
+        write_calibrated(afm_path, InferenceSettings(support=str(sup_path), support_threshold=1.0), tmp_path / "x.pt")

@@ -26,6 +26,7 @@ class InferenceSettings:
     mean_map: bool | None = None  # the one-step mean map (AFMConfig.mean_map); None: keep the source's
     otsu: bool | None = None  # each map's Otsu level (AFMConfig.otsu_level); None: keep the source's
     support: str | None = None  # a support segmenter checkpoint to embed (affordance/support.py); None: keep the source's
+    support_threshold: float | None = None  # the gate's support-probability level; None: the segmenter's own
 
 
 def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
@@ -62,7 +63,11 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
     recorded_calibration(record)  # refuses bad values
     if settings.support is not None:
         state["support"] = support_entry(checkpoint.load(Path(settings.support)), settings.support)
+    if settings.support_threshold is not None:
+        state["support"] = _with_threshold(state.get("support"), settings.support_threshold)
     record["support"] = state["support"]["source"] if "support" in state else None
+    if "support" in state:
+        record["support_threshold"] = state["support"]["model_config"]["threshold"]
     state["model_config"], state["calibration"] = cfg, record
     return state
 
@@ -75,6 +80,16 @@ def support_entry(source: dict, source_path: str) -> dict:
     state = checkpoint.inference_state(source)
     return {"source": source_path, **{k: state[k] for k in ("model", "model_config", "train_config", "data_hash",
                                                              "metrics") if k in state}}
+
+
+def _with_threshold(entry: dict | None, threshold: float) -> dict:
+    """A copy of an embedded support segmenter entry gating at support probability `threshold`."""
+    if entry is None:
+        raise ValueError("--support-threshold needs a support segmenter: give --support, or an AFM file that "
+                         "carries one")
+    if not 0.0 < threshold < 1.0:
+        raise ValueError(f"support threshold must lie in (0, 1), got {threshold}")
+    return {**entry, "model_config": {**entry["model_config"], "threshold": float(threshold)}}
 
 
 def recorded_calibration(record: dict) -> MapCalibration:

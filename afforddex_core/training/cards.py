@@ -98,7 +98,8 @@ def _support_lines(state: dict) -> list[str]:
     cfg, metrics = sup.get("train_config", {}), sup.get("metrics", {})
     return [f"- support gate: the map is 0 where the support segmenter `{sup['source']}` (split `{cfg.get('split')}`, "
             f"{cfg.get('epochs')} epochs, seed {cfg.get('seed')}; validation support IoU "
-            f"{_fmt(metrics.get('val_support_iou', 'n/a'))}) sees shelf or table (affordance/support.py)"]
+            f"{_fmt(metrics.get('val_support_iou', 'n/a'))}) sees shelf or table, support probability above "
+            f"{sup['model_config'].get('threshold', 0.5):g} (affordance/support.py)"]
 
 
 def note_gfm_temperature(out: Path, state: dict, command: str) -> Path:
