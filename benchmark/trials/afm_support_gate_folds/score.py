@@ -43,5 +43,5 @@ for arm in ("ungated", "gated"):
     folds = [np.mean([result[f"fold{f}_seed{s}"][arm] for s in "01"]) for f in SPLITS]
     result[arm] = {"folds": [float(v) for v in folds], "mean": float(np.mean(folds))}
     print(f"{arm}: " + " / ".join(f"fold {f} {result[f'fold{f}_seed0'][arm]:.4f}, {result[f'fold{f}_seed1'][arm]:.4f}"
-                                  f" (mean {v:.4f})" for f, v in zip(SPLITS, folds)) + f"; three-fold mean {np.mean(folds):.4f}")
+                                  f" (mean {v:.4f})" for f, v in zip(SPLITS, folds, strict=False)) + f"; three-fold mean {np.mean(folds):.4f}")
 print(json.dumps(result, indent=1))
