@@ -82,13 +82,19 @@ def test_the_probability_does_not_touch_the_callers_random_stream():
     assert first.shape == (1, 300) and bool(((first >= 0) & (first <= 1)).all())
 
 
-def test_calibrate_afm_embeds_the_segmenter_and_every_predict_is_gated(tmp_path):
-    afm_path, sup_path, out = tmp_path / "afm.pt", tmp_path / "support.pt", tmp_path / "gated.pt"
+def _afm_segmenter_and_cloud(tmp_path):
+    """(AFM file of a constant 0.8 map, an untrained small segmenter, AFM inputs, random unit normals)."""
+    afm_path = tmp_path / "afm.pt"
     _save(_constant_flow(0.8), afm_path, 0)
     points, text, direction = _inputs()
     normals = torch.nn.functional.normalize(torch.randn_like(points), dim=-1)
     torch.manual_seed(0)
-    seg = SupportSegmenter(SMALL_SUPPORT).eval()
+    return afm_path, SupportSegmenter(SMALL_SUPPORT).eval(), (points, text, direction), normals
+
+
+def test_calibrate_afm_embeds_the_segmenter_and_every_predict_is_gated(tmp_path):
+    sup_path, out = tmp_path / "support.pt", tmp_path / "gated.pt"
+    afm_path, seg, (points, text, direction), normals = _afm_segmenter_and_cloud(tmp_path)
     middle = float(seg.probability(points, normals).median())  # its threshold there: some points gated, not all
     gating = SupportSegmenter(dataclasses.replace(SMALL_SUPPORT, threshold=middle)).eval()
     gating.load_state_dict(seg.state_dict())
@@ -127,12 +133,8 @@ def test_the_tuning_grid_scores_the_gated_maps():
 
 
 def test_the_support_threshold_is_set_at_calibration_and_checked(tmp_path):
-    afm_path, sup_path, out = tmp_path / "afm.pt", tmp_path / "support.pt", tmp_path / "gated.pt"
-    _save(_constant_flow(0.8), afm_path, 0)
-    points, _, _ = _inputs()
-    normals = torch.nn.functional.normalize(torch.randn_like(points), dim=-1)
-    torch.manual_seed(0)
-    seg = SupportSegmenter(SMALL_SUPPORT).eval()
+    sup_path, out = tmp_path / "support.pt", tmp_path / "gated.pt"
+    afm_path, seg, (points, _, _), normals = _afm_segmenter_and_cloud(tmp_path)
     _save_support(seg, sup_path)
     probability = seg.probability(points, normals)
     level = float(probability.quantile(0.25))  # three quarters of the points above it
