@@ -1,8 +1,8 @@
 """Node `affordance`: the GenerateAffordance service (AFM) and the latest map as a PointCloud2.
 
 Service    /afforddex/generate_affordance (afforddex_msgs/srv/GenerateAffordance): an Instruction and a
-           cloud (empty: the latest /afforddex/scene_cloud) -> the cloud used with a float32 field
-           `affordance` (0..1), or success false with the reason.
+           cloud (empty: the latest /afforddex/scene_cloud, waited for up to cloud_wait_s if none has come
+           yet) -> the cloud used with a float32 field `affordance` (0..1), or success false with the reason.
 Publishes  /afforddex/affordance (PointCloud2 x y z affordance, transient local).
 """
 
@@ -18,6 +18,7 @@ from sensor_msgs.msg import PointCloud2
 from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError
 from afforddex_msgs.srv import GenerateAffordance
 from afforddex_ros.instruction_conversions import instruction_from_msg
+from afforddex_ros.latest_cloud import LatestCloud, declare_cloud_wait
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare
 from afforddex_ros.planner_msgs import affordance_cloud, cloud_points
@@ -39,7 +40,8 @@ class AffordanceNode(Node):
         self.frame = declare(self, "world_frame", "world", "The frame clouds must be in (z up, table top at z = 0)")
         self.planner = GraspPlanner(afm or None, gfm or None, PlannerConfig(afm_steps=steps, afm_points=points))
         self.lock = threading.Lock()
-        self.latest: PointCloud2 | None = None
+        self.latest = LatestCloud()
+        self.cloud_wait_s = declare_cloud_wait(self)
         group = ReentrantCallbackGroup()
         self.create_subscription(PointCloud2, cloud_topic, self._on_cloud, LATCHED, callback_group=group)
         self.pub = self.create_publisher(PointCloud2, out_topic, LATCHED)
@@ -48,13 +50,15 @@ class AffordanceNode(Node):
                                f" ({steps} steps, {points} points)")
 
     def _on_cloud(self, msg: PointCloud2) -> None:
-        self.latest = msg
+        self.latest.put(msg)
 
     def on_generate(self, request, response):
         try:
-            msg = request.cloud if request.cloud.width * request.cloud.height > 0 else self.latest
+            given = request.cloud.width * request.cloud.height > 0
+            msg = request.cloud if given else self.latest.get(self.cloud_wait_s)
             if msg is None:
-                raise PlanningError("the request has no cloud and no scene cloud has been received yet")
+                raise PlanningError("the request has no cloud and no scene cloud has been received yet "
+                                    f"(waited {self.cloud_wait_s:g} s)")
             if msg.header.frame_id and msg.header.frame_id != self.frame:
                 raise PlanningError(f"the cloud is in frame {msg.header.frame_id!r}; this node works in "
                                     f"{self.frame!r} (transform the cloud or set world_frame)")

@@ -1,8 +1,9 @@
 """Node `grasp_generation`: the PlanGrasp service (intention -> affordance -> GFM -> optimisation -> ranking).
 
 Service    /afforddex/plan_grasp (afforddex_msgs/srv/PlanGrasp): a command and/or an Instruction, a cloud
-           (empty: the latest /afforddex/scene_cloud), an optional image, how many grasps -> ranked
-           DexGrasps, the affordance cloud, the Instruction, per-stage timings, success and message.
+           (empty: the latest /afforddex/scene_cloud, waited for up to cloud_wait_s if none has come yet), an
+           optional image, how many grasps -> ranked DexGrasps, the affordance cloud, the Instruction,
+           per-stage timings, success and message.
 Calls      /afforddex/parse_intention and /afforddex/generate_affordance when they are up (a command is
            parsed there, the map predicted there); when one is not, the same stage runs in this process
            and the message says so.
@@ -36,6 +37,7 @@ from afforddex_core.planner import GraspPlanner, PlannerConfig, PlanningError, P
 from afforddex_msgs.srv import GenerateAffordance, ParseIntention, PlanGrasp
 from afforddex_ros.conversions import named_joint_values
 from afforddex_ros.instruction_conversions import instruction_from_msg, instruction_to_msg, optional_image
+from afforddex_ros.latest_cloud import LatestCloud, declare_cloud_wait
 from afforddex_ros.node_main import run_node
 from afforddex_ros.params import declare, declare_pose
 from afforddex_ros.planner_msgs import (
@@ -108,7 +110,8 @@ class GraspGenerationNode(Node):
                 table=Table(top_z=table_z))
         self.planner = GraspPlanner(afm or None, gfm or None, cfg, reachability=reach)
         self.lock = threading.Lock()
-        self.latest: PointCloud2 | None = None
+        self.latest = LatestCloud()
+        self.cloud_wait_s = declare_cloud_wait(self)
         group = ReentrantCallbackGroup()
         self.create_subscription(PointCloud2, cloud_topic, self._on_cloud, LATCHED, callback_group=group)
         self.arm_topic = arm_state_topic
@@ -149,7 +152,7 @@ class GraspGenerationNode(Node):
         super().destroy_node()
 
     def _on_cloud(self, msg: PointCloud2) -> None:
-        self.latest = msg
+        self.latest.put(msg)
 
     def _on_arm_state(self, msg: JointState) -> None:
         self.arm_state = (msg, time.monotonic())
@@ -215,9 +218,11 @@ class GraspGenerationNode(Node):
         watch = Stopwatch()
         lap = watch.lap
         notes: list[str] = []
-        msg = request.cloud if request.cloud.width * request.cloud.height > 0 else self.latest
+        given = request.cloud.width * request.cloud.height > 0
+        msg = request.cloud if given else self.latest.get(self.cloud_wait_s)
         if msg is None:
-            raise PlanningError("the request has no cloud and no scene cloud has been received yet")
+            raise PlanningError("the request has no cloud and no scene cloud has been received yet "
+                                f"(waited {self.cloud_wait_s:g} s)")
         if msg.header.frame_id and msg.header.frame_id != self.frame:
             raise PlanningError(f"the cloud is in frame {msg.header.frame_id!r}; this planner works in "
                                 f"{self.frame!r} (transform the cloud or set world_frame)")

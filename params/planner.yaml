@@ -8,6 +8,7 @@ affordance:
     points: 4096
     service_name: /afforddex/generate_affordance
     scene_cloud_topic: /afforddex/scene_cloud
+    cloud_wait_s: 5.0  # a request without a cloud waits this long for the first scene cloud
     affordance_topic: /afforddex/affordance
 grasp_generation:
   ros__parameters:
@@ -29,5 +30,6 @@ grasp_generation:
     world_frame: world
     service_name: /afforddex/plan_grasp
     scene_cloud_topic: /afforddex/scene_cloud
+    cloud_wait_s: 5.0  # a request without a cloud waits this long for the first scene cloud
     intention_service: /afforddex/parse_intention
     affordance_service: /afforddex/generate_affordance

@@ -20,9 +20,9 @@ RANGED = {
     "intention": {"mllm.timeout_s"},
     "sim_world": {"rate_hz", "object_mass", "current_limit_ma"},
     "grasp_dispatch": {"rate_hz", "velocity_scale", "tracking_tolerance", "silence_timeout_s", "approach_distance"},
-    "affordance": {"afm_steps", "points"},
+    "affordance": {"afm_steps", "points", "cloud_wait_s"},
     "grasp_generation": {"afm_steps", "gfm_steps", "gfm_temperature", "num_grasps", "optimize_iterations", "service_timeout_s",
-                         "table_top_z", "table_clearance", "approach_distance"},
+                         "table_top_z", "table_clearance", "approach_distance", "cloud_wait_s"},
 }
 SHIPPED = {"intention": "intention.yaml", "sim_world": "twin.yaml", "grasp_dispatch": "grasp_dispatch.yaml",
            "affordance": "planner.yaml", "grasp_generation": "planner.yaml"}
