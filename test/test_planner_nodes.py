@@ -106,7 +106,7 @@ def test_bad_inputs_give_a_reason(probe, nodes, case):
         cloud.width = 0  # an empty request cloud means "use the latest fused cloud": none has been received
     res = plan(probe, "" if case == "no_command" else "hold the mug", cloud, timeout=120)
     assert not res.success and res.message
-    expected = {"empty": "no scene cloud", "nan": "usable points", "flat": "flat", "wrong_frame": "frame",
+    expected = {"empty": "no scene cloud has been received yet (waited 5 s)", "nan": "usable points", "flat": "flat", "wrong_frame": "frame",
                 "no_command": "no sentence"}[case]
     assert expected in res.message, res.message
 

@@ -58,8 +58,9 @@ def suite(tmp_path_factory):
 
     server = ChatServer()
     tmp = tmp_path_factory.mktemp("fuzz")
-    nodes = [driver("intention"), driver("affordance"),
-             driver("grasp_generation", optimize_iterations=5, service_timeout_s=60.0),
+    # requests without a cloud wait cloud_wait_s for the first scene cloud: short here, many such requests come
+    nodes = [driver("intention"), driver("affordance", cloud_wait_s=0.5),
+             driver("grasp_generation", optimize_iterations=5, service_timeout_s=60.0, cloud_wait_s=0.5),
              driver("cloud_fusion"), driver("mock_gen3_driver"), driver("mock_leap_driver"), driver("grasp_dispatch"),
              {**driver("intention", backend="mllm", service_name=MLLM_SERVICE,
                        **{"mllm.base_url": server.base_url, "mllm.model": "scripted", "mllm.timeout_s": 2.0,
