@@ -40,8 +40,7 @@ class AffordanceNode(Node):
         self.frame = declare(self, "world_frame", "world", "The frame clouds must be in (z up, table top at z = 0)")
         self.planner = GraspPlanner(afm or None, gfm or None, PlannerConfig(afm_steps=steps, afm_points=points))
         self.lock = threading.Lock()
-        self.latest = LatestCloud()
-        self.cloud_wait_s = declare_cloud_wait(self)
+        self.latest = LatestCloud(declare_cloud_wait(self))
         group = ReentrantCallbackGroup()
         self.create_subscription(PointCloud2, cloud_topic, self._on_cloud, LATCHED, callback_group=group)
         self.pub = self.create_publisher(PointCloud2, out_topic, LATCHED)
@@ -54,11 +53,7 @@ class AffordanceNode(Node):
 
     def on_generate(self, request, response):
         try:
-            given = request.cloud.width * request.cloud.height > 0
-            msg = request.cloud if given else self.latest.get(self.cloud_wait_s)
-            if msg is None:
-                raise PlanningError("the request has no cloud and no scene cloud has been received yet "
-                                    f"(waited {self.cloud_wait_s:g} s)")
+            msg = self.latest.cloud_for(request.cloud)
             if msg.header.frame_id and msg.header.frame_id != self.frame:
                 raise PlanningError(f"the cloud is in frame {msg.header.frame_id!r}; this node works in "
                                     f"{self.frame!r} (transform the cloud or set world_frame)")

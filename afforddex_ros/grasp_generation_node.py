@@ -110,8 +110,7 @@ class GraspGenerationNode(Node):
                 table=Table(top_z=table_z))
         self.planner = GraspPlanner(afm or None, gfm or None, cfg, reachability=reach)
         self.lock = threading.Lock()
-        self.latest = LatestCloud()
-        self.cloud_wait_s = declare_cloud_wait(self)
+        self.latest = LatestCloud(declare_cloud_wait(self))
         group = ReentrantCallbackGroup()
         self.create_subscription(PointCloud2, cloud_topic, self._on_cloud, LATCHED, callback_group=group)
         self.arm_topic = arm_state_topic
@@ -218,11 +217,7 @@ class GraspGenerationNode(Node):
         watch = Stopwatch()
         lap = watch.lap
         notes: list[str] = []
-        given = request.cloud.width * request.cloud.height > 0
-        msg = request.cloud if given else self.latest.get(self.cloud_wait_s)
-        if msg is None:
-            raise PlanningError("the request has no cloud and no scene cloud has been received yet "
-                                f"(waited {self.cloud_wait_s:g} s)")
+        msg = self.latest.cloud_for(request.cloud)
         if msg.header.frame_id and msg.header.frame_id != self.frame:
             raise PlanningError(f"the cloud is in frame {msg.header.frame_id!r}; this planner works in "
                                 f"{self.frame!r} (transform the cloud or set world_frame)")

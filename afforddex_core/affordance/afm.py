@@ -23,7 +23,7 @@ from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.affordance.subsets import predict_on_subsets
 from afforddex_core.affordance.support import SupportSegmenter
-from afforddex_core.geometry.normals import outward_normals
+from afforddex_core.geometry.normals import batch_outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
 from afforddex_core.nn.flow import euler_sample, interpolate, mean_estimate, sample_times, velocity_target
@@ -93,7 +93,7 @@ class AffordanceFlow(nn.Module):
         outward normals estimated from its points (the dataset's mesh normals in training)."""
         if not self.cfg.normals:
             return None
-        return torch.stack([torch.from_numpy(outward_normals(p.cpu().numpy())) for p in points]).to(points.device)
+        return batch_outward_normals(points)
 
     def encode_scene(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(local points, scene features) of clouds (B, N, 3) in the world frame."""

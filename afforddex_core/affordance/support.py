@@ -19,7 +19,7 @@ import torch
 from torch import nn
 
 from afforddex_core.affordance.subsets import random_subsets, spread_mean
-from afforddex_core.geometry.normals import outward_normals
+from afforddex_core.geometry.normals import batch_outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.pointnet2 import PointNet2Config, PointNet2Segmenter
 
@@ -60,7 +60,7 @@ class SupportSegmenter(nn.Module):
         """(B, N) support probability of clouds (B, N, 3) of any size; normals estimated from each cloud when
         not given (as the AFM's)."""
         if normals is None:
-            normals = torch.stack([torch.from_numpy(outward_normals(p.cpu().numpy())) for p in points]).to(points)
+            normals = batch_outward_normals(points).to(points.dtype)
         n, m, k = points.shape[1], self.cfg.subset_points, self.cfg.subsets
         if n <= m or k < 1:
             return torch.sigmoid(self.logits(points, normals))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import torch
 
 NORMAL_RADIUS = 0.012  # m: the neighbourhood of each local plane (cloud_fusion's too)
 NORMAL_NEIGHBOURS = 30
@@ -24,3 +25,8 @@ def outward_normals(points: np.ndarray, radius: float = NORMAL_RADIUS, neighbour
     inward = np.einsum("ij,ij->i", normals, points - points.mean(axis=0)) < 0
     normals[inward] *= -1.0
     return normals.astype(np.float32)
+
+
+def batch_outward_normals(points: torch.Tensor) -> torch.Tensor:
+    """(B, N, 3) float32 outward normals of clouds (B, N, 3), on the clouds' device."""
+    return torch.stack([torch.from_numpy(outward_normals(p.cpu().numpy())) for p in points]).to(points.device)
