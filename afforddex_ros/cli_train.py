@@ -28,7 +28,8 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
          lr_min: float | None, weight_decay: float, seed: int, workers: int, limit: int, device: str, resume: bool,
          nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
          objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
-         mask_category: bool = False, keep_epochs: bool = False, augment: bool = False) -> None:
+         mask_category: bool = False, keep_epochs: bool = False, augment: bool = False,
+         average_last: float = 0.0) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -50,7 +51,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           weight_decay=weight_decay, seed=seed, workers=workers, limit=limit, device=device,
                           use_affordance=use_affordance, target=target, objective=objective,
                           penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
-                          keep_epochs=keep_epochs, augment=augment)
+                          keep_epochs=keep_epochs, augment=augment, average_last=average_last)
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -103,6 +104,9 @@ def train(
                                      "epoch afterwards with `afforddex tune-afm`)"),
     augment: bool = typer.Option(False, help="AFM only: training clouds turned about the vertical by up to 20 "
                                  "degrees and stretched along each axis by up to 1.2 (a trial, docs/models.md)"),
+    average_last: float = typer.Option(0.0, min=0.0, max=1.0, help="ship the mean of the weights over this last "
+                                       "fraction of the steps as OUT/model.pt (0: the last step's; those go to "
+                                       "OUT/model_unaveraged.pt)"),
 ) -> None:
     """Train AFM, GFM, the evaluator or the support segmenter on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
@@ -116,7 +120,7 @@ def train(
     _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
          objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
-         keep_epochs=keep_epochs, augment=augment)
+         keep_epochs=keep_epochs, augment=augment, average_last=average_last)
 
 
 def ensemble_afm(

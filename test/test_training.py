@@ -301,3 +301,22 @@ def test_tune_afm_scores_settings_on_real_scenes_and_calibrate_afm_applies_the_b
     assert mean["mean_map"] is True and mean["rows"] != result["rows"]
     bad = CliRunner().invoke(app, ["tune-afm", str(src), "--data", str(tiny), "--levels", "1.2"])
     assert bad.exit_code == 2 and "levels must lie in (0, 1)" in bad.output
+
+
+def test_the_tail_mean_of_the_weights_ships_and_resumes(tiny, tmp_path):
+    cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "avg"), split="close_set", epochs=1, batch=8,
+                      points=256, val_items=0, average_last=0.5)
+    train(cfg, log=lambda _: None)
+    steps = int(next(csv.DictReader((tmp_path / "avg" / "metrics.csv").open()))["step"])
+    lines: list[str] = []
+    train(dataclasses.replace(cfg, epochs=2), resume=True, log=lines.append)  # the schedule grew: a new mean
+    assert any("weight mean starts again" in line for line in lines), lines
+    rows = list(csv.DictReader((tmp_path / "avg" / "metrics.csv").open()))
+    assert int(rows[-1]["averaged_steps"]) == steps  # the last half of 2 x steps
+    mean, meta = load_model(tmp_path / "avg" / "model.pt")
+    last, _ = load_model(tmp_path / "avg" / "model_unaveraged.pt")
+    assert meta["train_config"]["average_last"] == 0.5
+    differ = [k for k, v in mean.state_dict().items() if not torch.equal(v, last.state_dict()[k])]
+    assert differ, "the shipped weights should be the mean, not the last step's"
+    with pytest.raises(ValueError, match="average-last"):  # a run resumed without its own setting
+        train(dataclasses.replace(cfg, epochs=3, average_last=0.0), resume=True, log=lambda _: None)

@@ -37,6 +37,9 @@ def write_card(run: Path, command: str) -> Path:
              f"- hand: {cfg['hand']}; text encoder: {ck.get('sentence_encoder', 'minilm')} sentence features",
              f"- schedule: {cfg['epochs']} epochs, batch {cfg['batch']}, {cfg['points']} points, Adam "
              f"{cfg['lr']:g} -> {cfg['lr_min']:g} cosine, weight decay {cfg['weight_decay']:g}, seed {cfg['seed']}",
+             *([f"- weights: the mean over the last {cfg['average_last']:g} of the steps "
+                f"({metrics.get('averaged_steps', '?')} steps; the last step's own weights: model_unaveraged.pt)"]
+               if cfg.get("average_last") else []),
              f"- command: `{command}`",
              f"- training time: {ck.get('seconds', 0) / 60:.1f} min", "",
              "| epoch | " + " | ".join(k for k in (rows[0] if rows else {}) if k != "epoch") + " |",

@@ -35,6 +35,7 @@ class TrainConfig:
     mask_category: bool = False  # AFM only: sentences with the category named "the object"
     augment: bool = False  # AFM only: training clouds turned and stretched at random (shape_augment.py)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
+    average_last: float = 0.0  # ship the mean of the weights over this last fraction of the steps (0 = the last step's)
     hand: str = "leap_right"
     seed: int = 0
     workers: int = 0
@@ -58,6 +59,8 @@ class TrainConfig:
             raise ValueError("normals, mask_category and augment are AFM options")
         if self.model in ("evaluator", "support") and self.target != "affordance":
             raise ValueError("target is an AFM and GFM option")
+        if not 0.0 <= self.average_last <= 1.0:
+            raise ValueError(f"average_last must lie in [0, 1] (a fraction of the steps), got {self.average_last}")
         if not self.penetration_loss >= 0:
             raise ValueError(f"penetration_loss must be >= 0, got {self.penetration_loss}")
         if not (self.lr > 0 and 0 <= self.lr_min <= self.lr):

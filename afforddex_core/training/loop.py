@@ -2,7 +2,9 @@
 
 Each epoch: shuffled batches with a progress bar, then validation on a fixed set; the metrics go to
 metrics.csv (one row per epoch) and `last.pt` (with `keep_epochs`, also `epoch_N.pt`) is written, so an interrupted run resumes at the next
-epoch with `resume=True`. At the end `model.pt` (inference weights) and a model card are written.
+epoch with `resume=True`. At the end `model.pt` (inference weights) and a model card are written. With
+`average_last`, the mean of the weights over the run's last steps is validated and shipped as model.pt, the last
+step's own weights as model_unaveraged.pt.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from afforddex_core.training.config import TrainConfig
 from afforddex_core.training.data import collate, data_hash, split_objects
 from afforddex_core.training.sentences import SentenceTable
 from afforddex_core.training.tasks import Task, make_datasets, make_task
+from afforddex_core.training.weight_average import TailAverage
 
 
 class _LossNet(nn.Module):
@@ -88,13 +91,21 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
         loader = DataLoader(train_set, batch_size=cfg.batch, sampler=sampler, collate_fn=collate,
                             num_workers=cfg.workers, drop_last=len(train_set) >= cfg.batch * world)
     total_steps = cfg.epochs * len(loader)
+    average = TailAverage(task.model, total_steps, cfg.average_last) if cfg.average_last else None
     start_epoch, step, seconds, metrics = 0, 0, 0.0, {}
     if resume and (out / "last.pt").is_file():
         ck = checkpoint.load(out / "last.pt")
         if ck.get("data_hash") != dhash:
             raise ValueError(f"{out}/last.pt was trained on other data; start a new run directory")
+        if (average is not None) != ("average" in ck):
+            raise ValueError(f"{out}/last.pt was trained {'without' if average else 'with'} --average-last; "
+                             "resume with the run's own setting")
         task.model.load_state_dict(ck["model"])
         optim.load_state_dict(ck["optimizer"])
+        if average is not None and ck.get("average_first_step") == average.first_step:
+            average.load_state_dict(ck["average"])
+        elif average is not None and rank == 0:  # another schedule: its mean began elsewhere
+            log(f"the weight mean starts again at step {average.first_step} (the schedule changed)")
         start_epoch, step, seconds, metrics = ck["epoch"], ck["step"], ck["seconds"], ck.get("metrics", {})
         if rank == 0:
             log(f"resuming {cfg.model} at epoch {start_epoch + 1}/{cfg.epochs}")
@@ -115,27 +126,34 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
             terms["total"].backward()
             optim.step()
             step += 1
+            if average is not None:
+                average.update(task.model, step)
             running.append(float(terms["total"].detach()))
             bar.set_postfix(loss=f"{sum(running[-20:]) / len(running[-20:]):.4f}")
         seconds += time.perf_counter() - started
         if rank == 0:
             metrics = {"epoch": epoch + 1, "step": step, "train_loss": sum(running) / max(len(running), 1),
-                       **{f"val_{k}": v for k, v in _validate(task, val_subset, cfg).items()},
-                       "lr": cosine_lr(cfg, step, total_steps), "seconds": round(seconds, 1)}
+                       **{f"val_{k}": v for k, v in _validate_shipped(task, val_subset, cfg, average).items()},
+                       "lr": cosine_lr(cfg, step, total_steps), "seconds": round(seconds, 1),
+                       **({"averaged_steps": average.count} if average is not None else {})}
             _log_csv(out / "metrics.csv", metrics)
             log("  ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in metrics.items()))
             state = {"format": checkpoint.FORMAT, "kind": cfg.model, "model": task.model.state_dict(),
                      "optimizer": optim.state_dict(), "epoch": epoch + 1, "step": step, "seconds": seconds,
                      "model_config": task.model_config(), "train_config": cfg.to_dict(),
                      "data_hash": dhash, "metrics": metrics, "sentence_encoder": "minilm"}
+            if average is not None:
+                state["average"], state["average_first_step"] = average.state_dict(), average.first_step
             checkpoint.save_atomic(state, out / "last.pt")
             if cfg.keep_epochs:
-                checkpoint.save_atomic(checkpoint.inference_state(state), out / f"epoch_{epoch + 1}.pt")
+                checkpoint.save_atomic(checkpoint.inference_state(_shipped(state)), out / f"epoch_{epoch + 1}.pt")
         if world > 1:
             dist.barrier()
     if rank == 0:
         final = checkpoint.load(out / "last.pt")
-        checkpoint.save_atomic(checkpoint.inference_state(final), out / "model.pt")
+        if "average" in final:
+            checkpoint.save_atomic(checkpoint.inference_state(final), out / "model_unaveraged.pt")
+        checkpoint.save_atomic(checkpoint.inference_state(_shipped(final)), out / "model.pt")
     if world > 1:
         dist.destroy_process_group()
     return metrics
@@ -146,6 +164,26 @@ def _item_categories(items) -> list[str]:
         every = items.dataset.item_categories()
         return [every[i] for i in items.indices]
     return items.item_categories()
+
+
+def _shipped(state: dict) -> dict:
+    """The state whose weights ship: the tail mean once it holds a step, else the training weights."""
+    avg = state.get("average")
+    if avg is None or int(avg["n_averaged"]) == 0:
+        return state
+    return {**state, "model": {k[len("module."):]: v for k, v in avg.items() if k.startswith("module.")}}
+
+
+def _validate_shipped(task: Task, items, cfg: TrainConfig, average: TailAverage | None) -> dict[str, float]:
+    """Validation of the weights that would ship now: the tail mean once it holds a step."""
+    if average is None or average.count == 0:
+        return _validate(task, items, cfg)
+    own = {k: v.clone() for k, v in task.model.state_dict().items()}
+    task.model.load_state_dict(average.weights())
+    try:
+        return _validate(task, items, cfg)
+    finally:
+        task.model.load_state_dict(own)
 
 
 @torch.no_grad()
