@@ -6,7 +6,7 @@ import pytest
 import torch
 from torch import nn
 
-from afforddex_core.training.weight_average import TailAverage, first_averaged_step
+from afforddex_core.training.weight_average import TailAverage, first_averaged_step, saved_mean
 
 
 def test_the_averaged_steps_are_the_last_fraction():
@@ -33,3 +33,5 @@ def test_the_mean_is_the_uniform_mean_of_the_averaged_steps():
     again = TailAverage(nn.Linear(2, 1), total_steps=5, fraction=0.4)
     again.load_state_dict(average.state_dict())
     assert again.count == 2 and torch.equal(again.weights()["weight"], weights["weight"])
+    assert torch.equal(saved_mean(average.state_dict())["bias"], weights["bias"])
+    assert saved_mean(TailAverage(nn.Linear(2, 1), total_steps=5, fraction=0.4).state_dict()) is None

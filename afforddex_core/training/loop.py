@@ -26,7 +26,7 @@ from afforddex_core.training.config import TrainConfig
 from afforddex_core.training.data import collate, data_hash, split_objects
 from afforddex_core.training.sentences import SentenceTable
 from afforddex_core.training.tasks import Task, make_datasets, make_task
-from afforddex_core.training.weight_average import TailAverage
+from afforddex_core.training.weight_average import TailAverage, saved_mean
 
 
 class _LossNet(nn.Module):
@@ -168,10 +168,8 @@ def _item_categories(items) -> list[str]:
 
 def _shipped(state: dict) -> dict:
     """The state whose weights ship: the tail mean once it holds a step, else the training weights."""
-    avg = state.get("average")
-    if avg is None or int(avg["n_averaged"]) == 0:
-        return state
-    return {**state, "model": {k[len("module."):]: v for k, v in avg.items() if k.startswith("module.")}}
+    mean = saved_mean(state["average"]) if "average" in state else None
+    return state if mean is None else {**state, "model": mean}
 
 
 def _validate_shipped(task: Task, items, cfg: TrainConfig, average: TailAverage | None) -> dict[str, float]:

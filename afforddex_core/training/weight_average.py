@@ -45,3 +45,10 @@ class TailAverage:
 
     def load_state_dict(self, state: dict) -> None:
         self.mean.load_state_dict(state)
+
+
+def saved_mean(state: dict) -> dict | None:
+    """The averaged weights in a saved `TailAverage.state_dict()` (the model's own keys), None before any step."""
+    if int(state["n_averaged"]) == 0:
+        return None
+    return {k.removeprefix("module."): v for k, v in state.items() if k.startswith("module.")}
