@@ -78,12 +78,14 @@ def test_training_resumes_from_the_last_epoch(tiny, tmp_path):
 def test_cli_trains_with_two_gloo_processes_and_writes_a_card(tiny, tmp_path):
     out = tmp_path / "ddp"
     cmd = [sys.executable, "-m", "afforddex_ros.cli", "train", "gfm", "--data", str(tiny), "--out", str(out),
-           "--split", "close_set", "--epochs", "1", "--batch", "8", "--points", "256", "--nproc", "2", "--threads", "1"]
+           "--split", "close_set", "--epochs", "1", "--batch", "8", "--points", "256", "--nproc", "2", "--threads", "1",
+           "--average-last", "0.5"]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=400)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
     card = (out / "card.md").read_text()
     assert "Grasp Flow Matching" in card and "close_set" in card and "--nproc 2" in card
-    assert load_model(out / "model.pt")[1]["epoch"] == 1
+    assert "the mean over the last 0.5 of the steps" in card
+    assert load_model(out / "model.pt")[1]["epoch"] == 1 and (out / "model_unaveraged.pt").is_file()
 
 
 def test_bad_training_inputs_are_clear(tmp_path):
