@@ -176,12 +176,11 @@ def _validate_shipped(task: Task, items, cfg: TrainConfig, average: TailAverage 
     """Validation of the weights that would ship now: the tail mean once it holds a step."""
     if average is None or average.count == 0:
         return _validate(task, items, cfg)
-    own = {k: v.clone() for k, v in task.model.state_dict().items()}
-    task.model.load_state_dict(average.weights())
+    own, task.model = task.model, average.module  # the task validates whichever model it holds
     try:
         return _validate(task, items, cfg)
     finally:
-        task.model.load_state_dict(own)
+        task.model = own
 
 
 @torch.no_grad()

@@ -36,6 +36,11 @@ class TailAverage:
         if step >= self.first_step:
             self.mean.update_parameters(model)
 
+    @property
+    def module(self) -> nn.Module:
+        """The averaged model itself (a copy of the trained one holding the mean)."""
+        return self.mean.module
+
     def weights(self) -> dict:
         """The averaged model's state dict (the model's own keys); call only once count > 0."""
         return self.mean.module.state_dict()
