@@ -101,6 +101,11 @@ def test_a_respawned_node_is_used_again_without_restarting_the_others(probe, lau
     wait_for(lambda: len(lp.child_pids()) == 3, 120, "three nodes")
     wait_for(lambda: "affordance ready" in lp.output() and "intention ready" in lp.output(), 240, "both services")
     first = plan()
+    for _ in range(2):  # a server that has just said "ready" may not yet be in grasp_generation's graph
+        if "not up" not in first.message:
+            break
+        time.sleep(1.0)
+        first = plan()
     assert first.success and "not up" not in first.message, first.message
     before = lp.child_pids()
     for name in ("intention", "affordance"):
