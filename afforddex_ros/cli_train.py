@@ -29,7 +29,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
          nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
          objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
          mask_category: bool = False, keep_epochs: bool = False, augment: bool = False,
-         average_last: float = 0.0) -> None:
+         average_last: float = 0.0, estimated_normals: bool = False) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -51,7 +51,8 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           weight_decay=weight_decay, seed=seed, workers=workers, limit=limit, device=device,
                           use_affordance=use_affordance, target=target, objective=objective,
                           penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
-                          keep_epochs=keep_epochs, augment=augment, average_last=average_last)
+                          keep_epochs=keep_epochs, augment=augment, average_last=average_last,
+                          estimated_normals=estimated_normals)
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -98,6 +99,9 @@ def train(
                                            "(the ablation; 0 = none, the paper's choice)"),
     normals: bool = typer.Option(False, help="AFM only: the cloud's normals as point features (a trial, "
                                  "docs/models.md; the planner estimates them from the cloud for such a model)"),
+    estimated_normals: bool = typer.Option(False, help="AFM with --normals: train on normals estimated from each "
+                                           "scene's cloud, as the planner estimates them, instead of the dataset's "
+                                           "mesh normals (a trial, docs/models.md)"),
     mask_category: bool = typer.Option(False, help="AFM only: sentences with the category named 'the object', "
                                        "so an unseen category's name is no new input (the planner masks it too)"),
     keep_epochs: bool = typer.Option(False, help="also keep every epoch's weights as OUT/epoch_N.pt (choose an "
@@ -120,7 +124,7 @@ def train(
     _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
          objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
-         keep_epochs=keep_epochs, augment=augment, average_last=average_last)
+         keep_epochs=keep_epochs, augment=augment, average_last=average_last, estimated_normals=estimated_normals)
 
 
 def ensemble_afm(

@@ -322,3 +322,31 @@ def test_the_tail_mean_of_the_weights_ships_and_resumes(tiny, tmp_path):
     assert differ, "the shipped weights should be the mean, not the last step's"
     with pytest.raises(ValueError, match="average-last"):  # a run resumed without its own setting
         train(dataclasses.replace(cfg, epochs=3, average_last=0.0), resume=True, log=lambda _: None)
+
+
+def test_afm_items_can_take_the_normals_the_planner_estimates_and_a_run_keeps_its_choice(tiny, tmp_path):
+    from afforddex_core.geometry.normals import outward_normals
+    from afforddex_core.training.data import AffordanceItems
+
+    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
+    mesh = AffordanceItems(tiny, objects, 64)
+    estimated = AffordanceItems(tiny, objects, 64, estimated_normals=True)
+    for i in range(0, len(mesh), max(1, len(mesh) // 5)):
+        a, b = mesh[i], estimated[i]
+        assert torch.equal(a["points"], b["points"]) and torch.equal(a["affordance"], b["affordance"])
+        z = load_scene(str(tiny / "scenes" / f"{mesh.items[i][0]}.npz"))
+        whole = outward_normals(z["points"])  # the estimate on the scene's whole cloud, then the item's subset
+        at = {tuple(p): k for k, p in enumerate(z["points"].tolist())}
+        pick = [at[tuple(p)] for p in a["points"].tolist()]
+        assert np.allclose(b["normals"].numpy(), whole[pick], atol=1e-6)
+        assert torch.equal(a["normals"], torch.from_numpy(z["normals"][pick]))  # the default: mesh normals
+    assert not torch.equal(mesh[0]["normals"], estimated[0]["normals"])
+    with pytest.raises(ValueError, match="normals"):  # only an AFM with normals can train on estimated ones
+        TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), estimated_normals=True)
+    cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "est"), split="close_set", epochs=1, batch=8,
+                      points=256, val_items=0, normals=True, estimated_normals=True)
+    train(cfg, log=lambda _: None)
+    _, meta = load_model(tmp_path / "est" / "model.pt")
+    assert meta["train_config"]["estimated_normals"] is True
+    with pytest.raises(ValueError, match="estimated-normals"):  # a resume that would switch the normals' kind
+        train(dataclasses.replace(cfg, epochs=2, estimated_normals=False), resume=True, log=lambda _: None)

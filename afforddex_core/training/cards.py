@@ -25,6 +25,8 @@ def write_card(run: Path, command: str) -> Path:
         kind += f" ({cfg['objective'].upper()} instead of flow matching)"
     if cfg.get("normals") or ck.get("model_config", {}).get("normals"):
         kind += " (the cloud's normals as point features)"
+    if cfg.get("estimated_normals"):
+        kind += " (trained on normals estimated from each cloud, as the planner estimates them)"
     if cfg.get("mask_category"):
         kind += " (the category named 'the object' in its sentences)"
     if cfg.get("augment"):

@@ -32,6 +32,7 @@ class TrainConfig:
     objective: str = "flow"  # GFM only
     penetration_loss: float = 0.0  # GFM only: weight of a training penetration loss (the ablation; 0 = none)
     normals: bool = False  # AFM only: the cloud's normals as PointNet++ point features
+    estimated_normals: bool = False  # AFM with normals: trained on normals estimated from each cloud, as predicted
     mask_category: bool = False  # AFM only: sentences with the category named "the object"
     augment: bool = False  # AFM only: training clouds turned and stretched at random (shape_augment.py)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
@@ -55,8 +56,10 @@ class TrainConfig:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         if self.model != "gfm" and (self.objective != "flow" or self.penetration_loss or not self.use_affordance):
             raise ValueError("objective, penetration_loss and use_affordance are GFM options")
-        if self.model != "afm" and (self.normals or self.mask_category or self.augment):
-            raise ValueError("normals, mask_category and augment are AFM options")
+        if self.model != "afm" and (self.normals or self.mask_category or self.augment or self.estimated_normals):
+            raise ValueError("normals, estimated_normals, mask_category and augment are AFM options")
+        if self.estimated_normals and not self.normals:
+            raise ValueError("estimated_normals is an option of an AFM with normals (normals=True, --normals)")
         if self.model in ("evaluator", "support") and self.target != "affordance":
             raise ValueError("target is an AFM and GFM option")
         if not 0.0 <= self.average_last <= 1.0:

@@ -20,6 +20,7 @@ from torch.utils.data import Dataset
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
+from afforddex_core.training.scene_normals import EstimatedNormals
 from afforddex_core.training.shape_augment import ShapeAugment
 
 
@@ -97,11 +98,15 @@ class _Scenes(Dataset):
 
 
 class AffordanceItems(_Scenes):
-    """AFM items; `augment` (training only) turns and stretches each item's cloud (shape_augment.py)."""
+    """AFM items; `augment` (training only) turns and stretches each item's cloud (shape_augment.py); with
+    `estimated_normals` each item's normals are those estimated on its scene's whole cloud, as the planner
+    estimates them (scene_normals.py), instead of the dataset's mesh normals."""
 
-    def __init__(self, *args, augment: ShapeAugment | None = None, **kwargs) -> None:
+    def __init__(self, *args, augment: ShapeAugment | None = None, estimated_normals: bool = False,
+                 **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.augment = augment
+        self.estimated = EstimatedNormals() if estimated_normals else None
 
     def _items(self, scene: dict) -> list[tuple]:
         return [(scene["scene"], g, k) for g, n in enumerate(scene["sentences"]) for k in range(n)]
@@ -115,7 +120,8 @@ class AffordanceItems(_Scenes):
         group = z["meta"]["groups"][g]
         members = np.flatnonzero(z["grasp_group"] == g)
         grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
-        points, normals = z["points"][pick], z["normals"][pick]
+        normals = z["normals"] if self.estimated is None else self.estimated(name, z["points"])
+        points, normals = z["points"][pick], normals[pick]
         if self.augment is not None:
             points, normals = self.augment(points, normals, rng)
         return {"points": torch.from_numpy(points), "normals": torch.from_numpy(normals),

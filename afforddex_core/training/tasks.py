@@ -185,10 +185,11 @@ def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Sc
     """(training items, validation items, fixed subsets)."""
     kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems, "support": SupportItems}[cfg.model]
     augment = {"augment": ShapeAugment()} if cfg.augment else {}  # AFM only (TrainConfig checks)
+    normals = {"estimated_normals": True} if cfg.estimated_normals else {}  # AFM only, both sets alike
     return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category,
-                 **augment),
+                 **augment, **normals),
             kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True, target=cfg.target,
-                 masked=cfg.mask_category))
+                 masked=cfg.mask_category, **normals))
 
 
 def make_task(cfg: TrainConfig, sentences: SentenceTable) -> Task:
