@@ -154,8 +154,9 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
             dist.barrier()
     if rank == 0:
         final = checkpoint.load(out / "last.pt")
-        if "average" in final:
-            checkpoint.save_atomic(checkpoint.inference_state(final), out / "model_unaveraged.pt")
+        if "average" in final:  # its validation figures were the mean's, so they stay with model.pt
+            unaveraged = {**final, "metrics": {k: v for k, v in final["metrics"].items() if not k.startswith("val_")}}
+            checkpoint.save_atomic(checkpoint.inference_state(unaveraged), out / "model_unaveraged.pt")
         checkpoint.save_atomic(checkpoint.inference_state(_shipped(final)), out / "model.pt")
     if world > 1:
         dist.destroy_process_group()
