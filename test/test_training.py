@@ -86,8 +86,9 @@ def test_cli_trains_with_two_gloo_processes_and_writes_a_card(tiny, tmp_path):
     assert "Grasp Flow Matching" in card and "close_set" in card and "--nproc 2" in card
     assert "the mean over the last 0.5 of the steps" in card
     shipped, unaveraged = load_model(out / "model.pt")[1], load_model(out / "model_unaveraged.pt")[1]
-    assert shipped["epoch"] == 1 and any(k.startswith("val_") for k in shipped["metrics"])
-    assert not any(k.startswith("val_") for k in unaveraged["metrics"])  # those validated the mean, not the last step
+    assert shipped["epoch"] == 1 and "train_loss" in shipped["metrics"]
+    # the last step's file keeps the run's figures but any validation, which scored the mean
+    assert unaveraged["metrics"] == {k: v for k, v in shipped["metrics"].items() if not k.startswith("val_")}
 
 
 def test_bad_training_inputs_are_clear(tmp_path):
