@@ -29,7 +29,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
          nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
          objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
          mask_category: bool = False, keep_epochs: bool = False, augment: bool = False,
-         average_last: float = 0.0, estimated_normals: bool = False) -> None:
+         average_last: float = 0.0, estimated_normals: bool = False, dropout: float = 0.0) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -52,7 +52,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           use_affordance=use_affordance, target=target, objective=objective,
                           penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
                           keep_epochs=keep_epochs, augment=augment, average_last=average_last,
-                          estimated_normals=estimated_normals)
+                          estimated_normals=estimated_normals, dropout=dropout)
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -111,6 +111,8 @@ def train(
     average_last: float = typer.Option(0.0, min=0.0, max=1.0, help="ship the mean of the weights over this last "
                                        "fraction of the steps as OUT/model.pt (0: the last step's; those go to "
                                        "OUT/model_unaveraged.pt)"),
+    dropout: float = typer.Option(0.0, help="AFM only: dropout on its scene features and in its Perceiver while "
+                                  "training, in [0, 1) (0: the paper's network; a trial, docs/models.md)"),
 ) -> None:
     """Train AFM, GFM, the evaluator or the support segmenter on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
@@ -124,7 +126,8 @@ def train(
     _run(model, data, out or Path("runs") / model, split, epochs, batch, points, lr, lr_min, weight_decay, seed,
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
          objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
-         keep_epochs=keep_epochs, augment=augment, average_last=average_last, estimated_normals=estimated_normals)
+         keep_epochs=keep_epochs, augment=augment, average_last=average_last, estimated_normals=estimated_normals,
+         dropout=dropout)
 
 
 def ensemble_afm(

@@ -237,8 +237,38 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    with pytest.raises(ValueError, match="normals, mask_category and augment are AFM options"):
+    with pytest.raises(ValueError, match="mask_category, augment and dropout are AFM options"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
+
+
+def test_afm_dropout_acts_in_training_only_and_a_run_keeps_it(tiny, tmp_path):
+    from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
+    from afforddex_core.training.cards import write_card
+
+    torch.manual_seed(0)
+    plain = AffordanceFlow(AFMConfig(text_dim=8))
+    dropped = AffordanceFlow(AFMConfig(text_dim=8, dropout=0.3))
+    assert plain.state_dict().keys() == dropped.state_dict().keys()  # older checkpoints load into either
+    dropped.load_state_dict(plain.state_dict())
+    points, text = torch.rand(2, 128, 3) * 0.1, torch.randn(2, 8)
+    direction = torch.nn.functional.one_hot(torch.tensor([0, 3]), 6).float()
+    args = (points, torch.full((2, 128), 0.5), text, direction)
+    dropped.train()
+    first = dropped.loss(*args, generator=torch.Generator().manual_seed(1))
+    assert first != dropped.loss(*args, generator=torch.Generator().manual_seed(1))  # units dropped at random
+    dropped.eval(), plain.eval()
+    same = [m.sample(points, text, direction, steps=3, generator=torch.Generator().manual_seed(2))
+            for m in (plain, dropped)]
+    assert torch.equal(same[0], same[1])  # evaluation: the network without dropout
+    for bad in ({"model": "gfm", "dropout": 0.1}, {"model": "afm", "dropout": 1.0}, {"model": "afm", "dropout": -0.1}):
+        with pytest.raises(ValueError, match="dropout"):
+            TrainConfig(data=str(tiny), out=str(tmp_path / "x"), **bad)
+    cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "drop"), split="close_set", epochs=1, batch=8,
+                      points=256, val_items=0, dropout=0.2)
+    train(cfg, log=lambda _: None)
+    model, meta = load_model(tmp_path / "drop" / "model.pt")
+    assert model.cfg.dropout == 0.2 and meta["train_config"]["dropout"] == 0.2 and not model.training
+    assert "trained with dropout 0.2" in write_card(tmp_path / "drop", "afforddex train afm").read_text()
 
 
 def test_validation_items_spread_over_the_whole_validation_set():

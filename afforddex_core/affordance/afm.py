@@ -55,6 +55,9 @@ class AFMConfig:
     otsu_level: bool = False  # each map's own Otsu level becomes 0.5 (calibration_level only for a constant map)
     # sample(): the one-step mean map from the noise at t = 0 instead of `steps` Euler steps (module doc)
     mean_map: bool = False
+    # training only (eval() turns it off): dropout on the scene features each flow step reads and in the Perceiver's
+    # blocks (perceiver.py), a regulariser against fitting the training categories' shapes; 0 = the paper's network
+    dropout: float = 0.0
 
     @property
     def calibration(self) -> MapCalibration:
@@ -70,12 +73,13 @@ class AffordanceFlow(nn.Module):
         self.cfg = cfg
         self.scene = PointNet2Segmenter(replace(cfg.pointnet, in_features=3) if cfg.normals else cfg.pointnet)
         c = self.scene.out_features
+        self.scene_dropout = nn.Dropout(cfg.dropout)
         self.affordance_in = mlp([c + 1 + 3, cfg.dim, cfg.dim])
         self.latents = nn.Parameter(torch.randn(cfg.latents, cfg.dim) * 0.02)
         self.text = nn.Sequential(nn.Linear(cfg.text_dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, cfg.dim))
         self.direction = DirectionEmbedding(cfg.dim)
         self.time = TimeEmbedding(cfg.dim)
-        self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads)
+        self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads, cfg.dropout)
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
         self.support: SupportSegmenter | None = None  # predict() zeroes the map where it sees support (support.py)
 
@@ -108,7 +112,7 @@ class AffordanceFlow(nn.Module):
                  text: torch.Tensor, direction: torch.Tensor) -> torch.Tensor:
         """(B, N) velocity of the noisy map x_t (B, N) at times t (B,)."""
         time = self.time(t)[:, None]
-        features = self.affordance_in(torch.cat([scene, x_t[..., None], local], dim=-1)) + time
+        features = self.affordance_in(torch.cat([self.scene_dropout(scene), x_t[..., None], local], dim=-1)) + time
         b = x_t.shape[0]
         latents = torch.cat([self.latents.expand(b, -1, -1), self.text(text)[:, None],
                              self.direction(direction)[:, None]], dim=1) + time

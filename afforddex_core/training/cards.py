@@ -31,6 +31,8 @@ def write_card(run: Path, command: str) -> Path:
         kind += " (the category named 'the object' in its sentences)"
     if cfg.get("augment"):
         kind += " (training clouds turned and stretched at random)"
+    if cfg.get("dropout"):
+        kind += f" (trained with dropout {cfg['dropout']:g})"
     if cfg.get("penetration_loss"):
         kind += f" (trained with a penetration loss, weight {cfg['penetration_loss']:g})"
     lines = [f"# {kind}: {run.name}", "",

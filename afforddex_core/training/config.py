@@ -35,6 +35,7 @@ class TrainConfig:
     estimated_normals: bool = False  # AFM with normals: trained on normals estimated from each cloud, as predicted
     mask_category: bool = False  # AFM only: sentences with the category named "the object"
     augment: bool = False  # AFM only: training clouds turned and stretched at random (shape_augment.py)
+    dropout: float = 0.0  # AFM only: dropout on its scene features and in its Perceiver while training (AFMConfig)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
     average_last: float = 0.0  # ship the mean of the weights over this last fraction of the steps (0 = the last step's)
     hand: str = "leap_right"
@@ -56,8 +57,11 @@ class TrainConfig:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         if self.model != "gfm" and (self.objective != "flow" or self.penetration_loss or not self.use_affordance):
             raise ValueError("objective, penetration_loss and use_affordance are GFM options")
-        if self.model != "afm" and (self.normals or self.mask_category or self.augment or self.estimated_normals):
-            raise ValueError("normals, estimated_normals, mask_category and augment are AFM options")
+        if self.model != "afm" and (self.normals or self.mask_category or self.augment or self.estimated_normals
+                                    or self.dropout):
+            raise ValueError("normals, estimated_normals, mask_category, augment and dropout are AFM options")
+        if not 0.0 <= self.dropout < 1.0:
+            raise ValueError(f"dropout must lie in [0, 1), got {self.dropout}")
         if self.estimated_normals and not self.normals:
             raise ValueError("estimated_normals is an option of an AFM with normals (normals=True, --normals)")
         if self.model in ("evaluator", "support") and self.target != "affordance":

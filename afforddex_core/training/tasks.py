@@ -63,7 +63,7 @@ class AFMTask(Task):
     def __init__(self, cfg: TrainConfig, sentences: SentenceTable) -> None:
         super().__init__(cfg, sentences)
         self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals,
-                                                    mask_category=cfg.mask_category))
+                                                    mask_category=cfg.mask_category, dropout=cfg.dropout))
 
     def loss(self, batch, model, generator):
         dev = next(model.parameters()).device
