@@ -269,6 +269,8 @@ def test_afm_dropout_acts_in_training_only_and_a_run_keeps_it(tiny, tmp_path):
     model, meta = load_model(tmp_path / "drop" / "model.pt")
     assert model.cfg.dropout == 0.2 and meta["train_config"]["dropout"] == 0.2 and not model.training
     assert "trained with dropout 0.2" in write_card(tmp_path / "drop", "afforddex train afm").read_text()
+    with pytest.raises(ValueError, match="--dropout 0.2"):  # a resume that would change the rate
+        train(dataclasses.replace(cfg, epochs=2, dropout=0.0), resume=True, log=lambda _: None)
 
 
 def test_validation_items_spread_over_the_whole_validation_set():

@@ -103,6 +103,9 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
         if bool(ck.get("train_config", {}).get("estimated_normals")) != cfg.estimated_normals:
             raise ValueError(f"{out}/last.pt was trained {'with' if not cfg.estimated_normals else 'without'} "
                              "--estimated-normals; resume with the run's own setting")
+        if (trained_dropout := float(ck.get("train_config", {}).get("dropout", 0.0))) != cfg.dropout:
+            raise ValueError(f"{out}/last.pt was trained with --dropout {trained_dropout:g}; "
+                             "resume with the run's own setting")
         task.model.load_state_dict(ck["model"])
         optim.load_state_dict(ck["optimizer"])
         if average is not None and ck.get("average_first_step") == average.first_step:
