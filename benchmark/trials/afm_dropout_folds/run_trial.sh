@@ -3,6 +3,8 @@
 # (seed 0, ready should the folds pass) at once with --dropout 0.1, then score each fold model at the shipped
 # inference settings. Usage: benchmark/trials/afm_dropout_folds/run_trial.sh RUNS_DIR
 # (resumable: a finished run or tuning is skipped).
+# As run on 2026-12-24 the tunings were started by hand with the same tune-afm command as each fold model appeared
+# (the `wait` below also waits for the Open Set A run, which was then stopped unscored).
 set -euo pipefail
 runs=${1:?usage: run_trial.sh RUNS_DIR}
 af=.venv/bin/afforddex
