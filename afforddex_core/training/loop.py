@@ -57,6 +57,20 @@ def cosine_lr(cfg: TrainConfig, step: int, total: int) -> float:
     return cfg.lr_min + 0.5 * (cfg.lr - cfg.lr_min) * (1.0 + math.cos(math.pi * min(step / max(total, 1), 1.0)))
 
 
+# settings that change what the network learns from, so a resume must keep the run's own (checkpoints older than a
+# setting read as its default)
+KEPT_ON_RESUME = ("estimated_normals", "dropout")
+
+
+def _check_kept_settings(out: Path, trained: dict, cfg: TrainConfig) -> None:
+    for name in KEPT_ON_RESUME:
+        was, now = trained.get(name, TrainConfig.__dataclass_fields__[name].default), getattr(cfg, name)
+        if was != now:
+            flag = "--" + name.replace("_", "-")
+            setting = f"{'with' if was else 'without'} {flag}" if isinstance(now, bool) else f"with {flag} {was:g}"
+            raise ValueError(f"{out}/last.pt was trained {setting}; resume with the run's own setting")
+
+
 def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
     """Train to the end of cfg.epochs; returns the final metrics."""
     rank, world, local_rank = _distributed()
@@ -100,12 +114,7 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
         if (average is not None) != ("average" in ck):
             raise ValueError(f"{out}/last.pt was trained {'without' if average else 'with'} --average-last; "
                              "resume with the run's own setting")
-        if bool(ck.get("train_config", {}).get("estimated_normals")) != cfg.estimated_normals:
-            raise ValueError(f"{out}/last.pt was trained {'with' if not cfg.estimated_normals else 'without'} "
-                             "--estimated-normals; resume with the run's own setting")
-        if (trained_dropout := float(ck.get("train_config", {}).get("dropout", 0.0))) != cfg.dropout:
-            raise ValueError(f"{out}/last.pt was trained with --dropout {trained_dropout:g}; "
-                             "resume with the run's own setting")
+        _check_kept_settings(out, ck.get("train_config", {}), cfg)
         task.model.load_state_dict(ck["model"])
         optim.load_state_dict(ck["optimizer"])
         if average is not None and ck.get("average_first_step") == average.first_step:
