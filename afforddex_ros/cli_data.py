@@ -103,6 +103,25 @@ def data_rebuild(
         raise typer.Exit(2) from exc
 
 
+@data_app.command("support-scenes")
+def data_support_scenes(
+    release: Path = typer.Argument(Path("dataset/release"), help="the release (a build's output directory)"),
+    out: Path = typer.Option(Path("dataset/support_scenes"), help="where the scenes go (resumes when it exists)"),
+    shelves: int = typer.Option(20, min=0, help="scenes of each shelf alone (base, pen holder, stand)"),
+    workers: int = typer.Option(2, min=1, help="worker processes"),
+) -> None:
+    """The support segmenter's extra scenes: each release object on the other of table and base, and each shelf
+    alone (`afforddex train support --support-scenes`)."""
+    from afforddex_core.data.builder.plan import BuildError
+    from afforddex_core.data.builder.support_build import build_support_scenes
+
+    try:
+        build_support_scenes(release, out, shelves, workers, report=typer.echo)
+    except BuildError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+
+
 @data_app.command("sheet")
 def data_sheet(
     scenes: Path = typer.Argument(Path("dataset/scenes"), help="a rebuild's output directory"),

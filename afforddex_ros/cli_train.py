@@ -29,7 +29,8 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
          nproc: int, threads: int, use_affordance: bool = True, target: str = "affordance",
          objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
          mask_category: bool = False, keep_epochs: bool = False, augment: bool = False,
-         average_last: float = 0.0, estimated_normals: bool = False, dropout: float = 0.0) -> None:
+         average_last: float = 0.0, estimated_normals: bool = False, dropout: float = 0.0,
+         support_scenes: Path | None = None) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -52,7 +53,8 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           use_affordance=use_affordance, target=target, objective=objective,
                           penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
                           keep_epochs=keep_epochs, augment=augment, average_last=average_last,
-                          estimated_normals=estimated_normals, dropout=dropout)
+                          estimated_normals=estimated_normals, dropout=dropout,
+                          support_scenes=str(support_scenes) if support_scenes else "")
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -113,6 +115,9 @@ def train(
                                        "OUT/model_unaveraged.pt)"),
     dropout: float = typer.Option(0.0, help="AFM only: dropout on its scene features and in its Perceiver while "
                                   "training, in [0, 1) (0: the paper's network; a trial, docs/models.md)"),
+    support_scenes: Path = typer.Option(None, help="support only: the extra scenes of `afforddex data "
+                                        "support-scenes` (the training objects' swapped scenes and every shelf "
+                                        "scene join the training set)"),
 ) -> None:
     """Train AFM, GFM, the evaluator or the support segmenter on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS
@@ -127,7 +132,7 @@ def train(
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
          objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
          keep_epochs=keep_epochs, augment=augment, average_last=average_last, estimated_normals=estimated_normals,
-         dropout=dropout)
+         dropout=dropout, support_scenes=support_scenes)
 
 
 def ensemble_afm(

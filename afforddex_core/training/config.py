@@ -37,6 +37,9 @@ class TrainConfig:
     augment: bool = False  # AFM only: training clouds turned and stretched at random (shape_augment.py)
     dropout: float = 0.0  # AFM only: dropout on its scene features and in its Perceiver while training (AFMConfig)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
+    # support only: a directory of the segmenter's extra scenes (`afforddex data support-scenes`); the swapped scenes of
+    # the run's training objects and every shelf scene join its training set
+    support_scenes: str = ""
     average_last: float = 0.0  # ship the mean of the weights over this last fraction of the steps (0 = the last step's)
     hand: str = "leap_right"
     seed: int = 0
@@ -64,6 +67,11 @@ class TrainConfig:
             raise ValueError(f"dropout must lie in [0, 1), got {self.dropout}")
         if self.estimated_normals and not self.normals:
             raise ValueError("estimated_normals is an option of an AFM with normals (normals=True, --normals)")
+        if self.support_scenes and self.model != "support":
+            raise ValueError("support_scenes is an option of the support segmenter (`afforddex train support`)")
+        if self.support_scenes and not Path(self.support_scenes, "index.json").is_file():
+            raise FileNotFoundError(f"{self.support_scenes} has no index.json: make the support scenes first "
+                                    "(`afforddex data support-scenes`)")
         if self.model in ("evaluator", "support") and self.target != "affordance":
             raise ValueError("target is an AFM and GFM option")
         if not 0.0 <= self.average_last <= 1.0:

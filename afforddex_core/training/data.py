@@ -131,7 +131,17 @@ class AffordanceItems(_Scenes):
 
 class SupportItems(_Scenes):
     """Support segmenter items: one per scene, a random subset of `points` scene points (fixed per item for
-    validation), their normals and labels, 1 on the support (shelf or table), 0 on the object."""
+    validation), their normals and labels, 1 on the support (shelf or table), 0 on the object. With
+    `support_scenes` (data/scenes/support_scenes.py) the swapped scenes of these objects and every shelf scene
+    there are items too."""
+
+    def __init__(self, *args, support_scenes: Path | None = None, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.extra = Path(support_scenes) if support_scenes else None
+        if self.extra is not None:
+            objects = {s["object"] for s in self.scenes}
+            index = json.loads((self.extra / "index.json").read_text())
+            self.items += [(s["scene"], "extra") for s in index if s["object"] is None or s["object"] in objects]
 
     def _items(self, scene: dict) -> list[tuple]:
         return [(scene["scene"],)]
@@ -140,7 +150,8 @@ class SupportItems(_Scenes):
         return []  # the segmenter reads no text
 
     def __getitem__(self, i: int) -> dict:
-        z = self._scene(self.items[i][0])
+        item = self.items[i]
+        z = self._scene(item[0]) if len(item) == 1 else load_scene(str(self.extra / "scenes" / f"{item[0]}.npz"))
         n = len(z["points"])
         pick = self._rng(i).choice(n, size=self.points, replace=n < self.points)
         return {"points": torch.from_numpy(z["points"][pick]), "normals": torch.from_numpy(z["normals"][pick]),

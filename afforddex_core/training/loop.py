@@ -82,6 +82,7 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
     torch.manual_seed(cfg.seed)
     train_set, val_set = make_datasets(cfg, train_objs, val_objs)
     dhash = data_hash(Path(cfg.data))
+    extra_hash = data_hash(Path(cfg.support_scenes)) if cfg.support_scenes else None
     sentences = SentenceTable(train_set.sentences() + val_set.sentences(), cache=out if rank == 0 else None)
     task = make_task(cfg, sentences)
     task.model.to(device)
@@ -111,6 +112,9 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
         ck = checkpoint.load(out / "last.pt")
         if ck.get("data_hash") != dhash:
             raise ValueError(f"{out}/last.pt was trained on other data; start a new run directory")
+        if ck.get("support_scenes_hash") != extra_hash:
+            raise ValueError(f"{out}/last.pt was trained on other support scenes (or {'without' if extra_hash else 'with'} "
+                             "--support-scenes); start a new run directory")
         if (average is not None) != ("average" in ck):
             raise ValueError(f"{out}/last.pt was trained {'without' if average else 'with'} --average-last; "
                              "resume with the run's own setting")
@@ -157,6 +161,8 @@ def train(cfg: TrainConfig, resume: bool = False, log=print) -> dict:
                      "optimizer": optim.state_dict(), "epoch": epoch + 1, "step": step, "seconds": seconds,
                      "model_config": task.model_config(), "train_config": cfg.to_dict(),
                      "data_hash": dhash, "metrics": metrics, "sentence_encoder": "minilm"}
+            if extra_hash is not None:
+                state["support_scenes_hash"] = extra_hash
             if average is not None:
                 state["average"], state["average_first_step"] = average.state_dict(), average.first_step
             checkpoint.save_atomic(state, out / "last.pt")

@@ -186,8 +186,9 @@ def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Sc
     kind = {"afm": AffordanceItems, "gfm": GraspItems, "evaluator": EvaluatorItems, "support": SupportItems}[cfg.model]
     augment = {"augment": ShapeAugment()} if cfg.augment else {}  # AFM only (TrainConfig checks)
     normals = {"estimated_normals": True} if cfg.estimated_normals else {}  # AFM only, both sets alike
+    extra = {"support_scenes": Path(cfg.support_scenes)} if cfg.support_scenes else {}  # support only, training
     return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category,
-                 **augment, **normals),
+                 **augment, **normals, **extra),
             kind(Path(cfg.data), val, cfg.points, cfg.seed + 1, fixed=True, target=cfg.target,
                  masked=cfg.mask_category, **normals))
 

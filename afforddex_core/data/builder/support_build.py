@@ -1,0 +1,98 @@
+"""`afforddex data support-scenes`: the support segmenter's extra scenes (data/scenes/support_scenes.py) from a
+release, deterministically, resumable.
+
+    OUT/scenes/NAME.npz      points, normals, object_label, meta (swapped_NAME: a release object on the other
+                             support; shelf_KIND_K: a shelf alone)
+    OUT/index.json           every scene: scene, kind, object (none for a shelf), category, support
+    OUT/failures.jsonl       scenes that could not be made (an object that falls off the base), with the reason
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from afforddex_core.data.builder.plan import BuildError
+from afforddex_core.data.builder.pool import results
+from afforddex_core.data.builder.rebuild import object_from_record, record_name
+from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
+from afforddex_core.data.objects import ObjectError, get_category
+from afforddex_core.data.scenes.placement import UnstableObject
+from afforddex_core.data.scenes.support_scenes import SHELVES, SWAPPED_SUPPORT, shelf_scene, swapped_scene
+
+
+def _init() -> None:
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def _make(task: tuple[str, object, int]) -> tuple[str, bytes | None, str | None]:
+    name, what, seed = task
+    try:
+        arrays = shelf_scene(*what, seed) if isinstance(what, tuple) else swapped_scene(object_from_record(what), seed)
+    except (ObjectError, UnstableObject, ValueError) as exc:  # skipped, named in failures.jsonl
+        return name, None, str(exc)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    return name, buf.getvalue(), None
+
+
+def build_support_scenes(release: Path, out: Path, shelves_per_kind: int = 20, workers: int = 2,
+                         report: Callable[[str], None] = print) -> int:
+    """Make every missing scene; returns how many the index lists."""
+    if shelves_per_kind < 0:
+        raise BuildError(f"shelves per kind must be >= 0, got {shelves_per_kind}")
+    store = ReleaseStore(release)
+    seed = int(store.manifest()["seed"])
+    check_writable(out)
+    scenes_dir = out / "scenes"
+    scenes_dir.mkdir(exist_ok=True)
+    objects = [r["object"] for r in store.read_objects()]
+    tasks = [(f"swapped_{record_name(o)}", o, seed) for o in objects
+             if "mesh" not in o and SWAPPED_SUPPORT.get(_support(o)) is not None]
+    tasks += [(f"shelf_{kind}_{k:02d}", (kind, k), seed) for kind in SHELVES for k in range(shelves_per_kind)]
+    failed_before = _failed(out)
+    todo = [t for t in tasks if not (scenes_dir / f"{t[0]}.npz").exists() and t[0] not in failed_before]
+    report(f"support scenes {release} -> {out}: {len(tasks)} scenes, {len(tasks) - len(todo)} done or failed "
+           f"before, {len(todo)} to make with {workers} worker(s)")
+    start, made, failed = time.perf_counter(), 0, 0
+    for k, (name, npz, error) in enumerate(results(_make, todo, workers, _init, ()), start=1):
+        if error is not None:
+            failed += 1
+            with open(out / "failures.jsonl", "a") as f:
+                f.write(json.dumps({"scene": name, "reason": error}) + "\n")
+        else:
+            atomic_write(scenes_dir / f"{name}.npz", npz)
+            made += 1
+        if k % 50 == 0 or k == len(todo):
+            elapsed = time.perf_counter() - start
+            report(f"[{k}/{len(todo)}] {made} made, {failed} failed, {elapsed / 60:.1f} min, "
+                   f"ETA {elapsed / k * (len(todo) - k) / 60:.1f} min")
+    index = write_support_index(out)
+    report(f"done: {made} made, {failed} failed; {len(index)} scenes in {out / 'index.json'}")
+    return len(index)
+
+
+def _support(o: dict) -> str:
+    return get_category(o["category"]).support
+
+
+def _failed(out: Path) -> set[str]:
+    path = out / "failures.jsonl"
+    return {json.loads(line)["scene"] for line in path.read_text().splitlines() if line} if path.exists() else set()
+
+
+def write_support_index(out: Path) -> list[dict]:
+    index = []
+    for path in sorted((out / "scenes").glob("*.npz")):
+        with np.load(path) as z:
+            meta = json.loads(str(z["meta"]))
+        index.append({"scene": path.stem, **{k: meta[k] for k in ("kind", "object", "category", "support")}})
+    atomic_write(out / "index.json", json.dumps(index, indent=0).encode())
+    return index
