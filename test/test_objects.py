@@ -96,3 +96,11 @@ def test_the_default_release_is_the_core_group_and_the_extra_group_is_apart():
     from afforddex_core.data.builder.plan import preset
 
     assert set(preset("default").categories) == core and set(preset("extra").categories) == extra
+
+
+def test_a_pen_holder_refuses_an_object_wider_than_its_hole():
+    from afforddex_core.data.objects.supports import HOLDER_RADIUS, penholder_pieces
+
+    assert len(penholder_pieces(0.008)) == 11
+    with pytest.raises(ValueError, match="too wide for the holder"):
+        penholder_pieces(HOLDER_RADIUS + 0.001)

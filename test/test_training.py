@@ -30,10 +30,17 @@ QUIET = {"report": lambda _: None}
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory) -> Path:
-    """The tiny preset built and rebuilt into scenes (4 objects, 8 scenes)."""
+def tiny_release(tmp_path_factory) -> Path:
+    """The tiny preset built (4 objects: cylinder, mug, bottle, knife)."""
     release = tmp_path_factory.mktemp("tiny_release")
     run_build(preset("tiny"), release, workers=0, **QUIET)
+    return release
+
+
+@pytest.fixture(scope="module")
+def tiny(tiny_release, tmp_path_factory) -> Path:
+    """The tiny preset rebuilt into scenes (4 objects, 8 scenes)."""
+    release = tiny_release
     scenes = tmp_path_factory.mktemp("tiny_scenes")
     summary = rebuild(release, scenes, scenes_per_object=2, workers=0, **QUIET)
     assert summary.scenes_made == 8
@@ -180,6 +187,51 @@ def test_the_support_segmenter_learns_the_tiny_knifes_shelf_and_loads(tiny, tmp_
     z = load_scene(str(tiny / "scenes" / f"{items.items[0][0]}.npz"))
     p = model.probability(torch.from_numpy(z["points"])[None], torch.from_numpy(z["normals"])[None])
     assert p.shape == (1, len(z["points"])) and bool(((p >= 0) & (p <= 1)).all())
+
+
+def test_support_scenes_show_objects_on_the_other_support_and_shelves_alone_and_train_the_segmenter(
+        tiny_release, tiny, tmp_path):
+    """`afforddex data support-scenes`: the table objects on the base and the knife on the table, each shelf alone,
+    labelled; a second call makes nothing; a support run with them trains on its own objects' swapped scenes and every
+    shelf scene, says so on its card, and refuses to resume with other support scenes."""
+    from afforddex_core.data.builder.support_build import build_support_scenes
+    from afforddex_core.training.cards import write_card
+    from afforddex_core.training.data import SupportItems, split_objects
+
+    torch.set_num_threads(cpu_threads())
+    extra = tmp_path / "support_scenes"
+    assert build_support_scenes(tiny_release, extra, shelves_per_kind=1, workers=0, **QUIET) == 7
+    index = {s["scene"]: s for s in json.loads((extra / "index.json").read_text())}
+    assert {s["support"] for s in index.values() if s["kind"] == "shelf"} == {"base", "penholder", "stand"}
+    for name, s in index.items():
+        z = load_scene(str(extra / "scenes" / f"{name}.npz"))
+        on_support = float((z["object_label"] != 0).mean())
+        assert len(z["points"]) == 4096 and z["normals"].shape == (4096, 3)
+        if s["kind"] == "shelf":
+            assert s["object"] is None and on_support == 1.0
+        elif s["category"] == "knife":
+            assert s["support"] == "table" and on_support == 0.0  # the table is cut away: all knife
+        else:
+            assert s["support"] == "base" and 0.05 < on_support < 0.95, (name, on_support)
+    assert build_support_scenes(tiny_release, extra, shelves_per_kind=1, workers=0, **QUIET) == 7  # resumed
+    train_objects = {"mug_000", "knife_000"}
+    items = SupportItems(tiny, train_objects, 256, support_scenes=extra)
+    named = sorted(item[0] for item in items.items if len(item) == 2)
+    assert named == sorted(["swapped_knife_000", "swapped_mug_000", "shelf_base_00", "shelf_penholder_00",
+                            "shelf_stand_00"])
+    assert {float(items[i]["support"].mean()) for i in range(len(items)) if items.items[i][0] == "shelf_stand_00"} == {1.0}
+    cfg = TrainConfig(model="support", data=str(tiny), out=str(tmp_path / "sup"), split="close_set", epochs=1,
+                      batch=4, points=256, support_scenes=str(extra))
+    train(cfg, log=lambda _: None)
+    assert len(split_objects(tiny, "close_set")[0]) == 4
+    card = write_card(tmp_path / "sup", "afforddex train support --support-scenes X").read_text()
+    assert f"- support scenes: `{extra}`" in card
+    other = tmp_path / "other_scenes"
+    build_support_scenes(tiny_release, other, shelves_per_kind=2, workers=0, **QUIET)
+    with pytest.raises(ValueError, match="other support scenes"):
+        train(dataclasses.replace(cfg, epochs=2, support_scenes=str(other)), resume=True, log=lambda _: None)
+    with pytest.raises(ValueError, match="option of the support segmenter"):
+        dataclasses.replace(cfg, model="afm", support_scenes=str(extra))
 
 
 def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
