@@ -107,11 +107,13 @@ def data_rebuild(
 def data_support_scenes(
     release: Path = typer.Argument(Path("dataset/release"), help="the release (a build's output directory)"),
     out: Path = typer.Option(Path("dataset/support_scenes"), help="where the scenes go (resumes when it exists)"),
-    shelves: int = typer.Option(20, min=0, help="scenes of each shelf alone (base, pen holder, stand)"),
+    shelves: int = typer.Option(0, min=0, help="also this many scenes of each shelf alone (base, pen holder, stand; "
+                                "0: none, the better choice in the trial of docs/models.md, where a bare pole taught "
+                                "the segmenter to gate upright pens)"),
     workers: int = typer.Option(2, min=1, help="worker processes"),
 ) -> None:
-    """The support segmenter's extra scenes: each release object on the other of table and base, and each shelf
-    alone (`afforddex train support --support-scenes`)."""
+    """The support segmenter's extra scenes: each release object on the other of table and base, and with --shelves
+    each shelf alone (`afforddex train support --support-scenes`)."""
     from afforddex_core.data.builder.plan import BuildError
     from afforddex_core.data.builder.support_build import build_support_scenes
 

@@ -43,7 +43,7 @@ def _make(task: tuple[str, object, int]) -> tuple[str, bytes | None, str | None]
     return name, buf.getvalue(), None
 
 
-def build_support_scenes(release: Path, out: Path, shelves_per_kind: int = 20, workers: int = 2,
+def build_support_scenes(release: Path, out: Path, shelves_per_kind: int = 0, workers: int = 2,
                          report: Callable[[str], None] = print) -> int:
     """Make every missing scene; returns how many the index lists."""
     if shelves_per_kind < 0:
