@@ -54,13 +54,14 @@ def build_support_scenes(release: Path, out: Path, shelves_per_kind: int = 0, wo
     scenes_dir = out / "scenes"
     scenes_dir.mkdir(exist_ok=True)
     objects = [r["object"] for r in store.read_objects()]
-    tasks = [(f"swapped_{record_name(o)}", o, seed) for o in objects
-             if "mesh" not in o and SWAPPED_SUPPORT.get(_support(o)) is not None]
+    swappable = [o for o in objects if SWAPPED_SUPPORT.get(_support(o)) is not None]
+    tasks = [(f"swapped_{record_name(o)}", o, seed) for o in swappable]
     tasks += [(f"shelf_{kind}_{k:02d}", (kind, k), seed) for kind in SHELVES for k in range(shelves_per_kind)]
     failed_before = _failed(out)
     todo = [t for t in tasks if not (scenes_dir / f"{t[0]}.npz").exists() and t[0] not in failed_before]
-    report(f"support scenes {release} -> {out}: {len(tasks)} scenes, {len(tasks) - len(todo)} done or failed "
-           f"before, {len(todo)} to make with {workers} worker(s)")
+    report(f"support scenes {release} -> {out}: {len(tasks)} scenes ({len(objects) - len(swappable)} objects keep "
+           f"their support: holder, stand, user meshes), {len(tasks) - len(todo)} done or failed before, {len(todo)} "
+           f"to make with {workers} worker(s)")
     start, made, failed = time.perf_counter(), 0, 0
     for k, (name, npz, error) in enumerate(results(_make, todo, workers, _init, ()), start=1):
         if error is not None:
@@ -79,8 +80,14 @@ def build_support_scenes(release: Path, out: Path, shelves_per_kind: int = 0, wo
     return len(index)
 
 
-def _support(o: dict) -> str:
-    return get_category(o["category"]).support
+def _support(o: dict) -> str | None:
+    """A catalogue object's support; None for a user mesh or a category the catalogue does not know."""
+    if "mesh" in o:
+        return None
+    try:
+        return get_category(o["category"]).support
+    except ObjectError:
+        return None
 
 
 def _failed(out: Path) -> set[str]:
