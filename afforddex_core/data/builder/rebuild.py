@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import io
 import json
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +19,7 @@ from PIL import Image
 
 from afforddex_core.data.builder.plan import BuildError
 from afforddex_core.data.builder.pool import results
+from afforddex_core.data.builder.progress import SceneProgress
 from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
 from afforddex_core.data.objects import ObjectError, build_object
 from afforddex_core.data.objects.user_mesh import load_user_object
@@ -87,24 +87,18 @@ def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int =
     todo = [t for t in tasks if not (scenes_dir / f"{t[3]}.npz").exists()]
     report(f"rebuild {release} -> {out}: {len(records)} objects, {len(tasks)} scenes, {len(tasks) - len(todo)} "
            f"already there, {len(todo)} to make with {workers} worker(s)")
-    start, made, failed = time.perf_counter(), 0, 0
-    for k, (name, npz, jpg, error) in enumerate(results(_scene, todo, workers, _init, (manifest["hand"],)), start=1):
+    progress = SceneProgress(out, len(todo), report, every=20)
+    for name, npz, jpg, error in results(_scene, todo, workers, _init, (manifest["hand"],)):
         if error is not None:
-            failed += 1
-            with open(out / "failures.jsonl", "a") as f:
-                f.write(json.dumps({"scene": name, "reason": error}) + "\n")
+            progress.failure(name, error)
         else:
             atomic_write(scenes_dir / f"{name}.jpg", jpg)
             atomic_write(scenes_dir / f"{name}.npz", npz)  # last: its presence marks the scene done
-            made += 1
-        if k % 20 == 0 or k == len(todo):
-            elapsed = time.perf_counter() - start
-            report(f"[{k}/{len(todo)}] {made} made, {failed} failed, {elapsed / 60:.1f} min, "
-                   f"ETA {elapsed / k * (len(todo) - k) / 60:.1f} min")
+            progress.success()
     write_index(out)
-    summary = RebuildSummary(made, len(tasks) - len(todo), failed, time.perf_counter() - start)
-    report(f"done: {made} scenes made, {summary.scenes_skipped} already there, {failed} failed, "
-           f"{summary.seconds / 60:.1f} min")
+    summary = RebuildSummary(progress.made, len(tasks) - len(todo), progress.failed, progress.seconds)
+    report(f"done: {summary.scenes_made} scenes made, {summary.scenes_skipped} already there, "
+           f"{summary.scenes_failed} failed, {summary.seconds / 60:.1f} min")
     return summary
 
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import io
 import json
-import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -19,6 +18,7 @@ import numpy as np
 
 from afforddex_core.data.builder.plan import BuildError
 from afforddex_core.data.builder.pool import results
+from afforddex_core.data.builder.progress import SceneProgress
 from afforddex_core.data.builder.rebuild import object_from_record, record_name
 from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
 from afforddex_core.data.objects import ObjectError, get_category
@@ -62,21 +62,15 @@ def build_support_scenes(release: Path, out: Path, shelves_per_kind: int = 0, wo
     report(f"support scenes {release} -> {out}: {len(tasks)} scenes ({len(objects) - len(swappable)} objects keep "
            f"their support: holder, stand, user meshes), {len(tasks) - len(todo)} done or failed before, {len(todo)} "
            f"to make with {workers} worker(s)")
-    start, made, failed = time.perf_counter(), 0, 0
-    for k, (name, npz, error) in enumerate(results(_make, todo, workers, _init, ()), start=1):
+    progress = SceneProgress(out, len(todo), report, every=50)
+    for name, npz, error in results(_make, todo, workers, _init, ()):
         if error is not None:
-            failed += 1
-            with open(out / "failures.jsonl", "a") as f:
-                f.write(json.dumps({"scene": name, "reason": error}) + "\n")
+            progress.failure(name, error)
         else:
             atomic_write(scenes_dir / f"{name}.npz", npz)
-            made += 1
-        if k % 50 == 0 or k == len(todo):
-            elapsed = time.perf_counter() - start
-            report(f"[{k}/{len(todo)}] {made} made, {failed} failed, {elapsed / 60:.1f} min, "
-                   f"ETA {elapsed / k * (len(todo) - k) / 60:.1f} min")
+            progress.success()
     index = write_support_index(out)
-    report(f"done: {made} made, {failed} failed; {len(index)} scenes in {out / 'index.json'}")
+    report(f"done: {progress.made} made, {progress.failed} failed; {len(index)} scenes in {out / 'index.json'}")
     return len(index)
 
 
