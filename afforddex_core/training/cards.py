@@ -39,7 +39,7 @@ def write_card(run: Path, command: str) -> Path:
              f"- data: `{cfg['data']}` (data sha1 over the index and every scene file `{ck['data_hash'][:12]}`), split `{cfg['split']}` "
              "(trained on its training objects; validation = its seen-category test objects)",
              *([f"- support scenes: `{cfg['support_scenes']}` (sha1 `{ck.get('support_scenes_hash', '?')[:12]}`): the swapped "
-                "scenes of the training objects and every shelf scene joined the training set"]
+                "scenes of the training objects and any shelf-alone scenes joined the training set"]
                if cfg.get("support_scenes") else []),
              f"- hand: {cfg['hand']}; text encoder: {ck.get('sentence_encoder', 'minilm')} sentence features",
              f"- schedule: {cfg['epochs']} epochs, batch {cfg['batch']}, {cfg['points']} points, Adam "

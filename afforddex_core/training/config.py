@@ -38,7 +38,7 @@ class TrainConfig:
     dropout: float = 0.0  # AFM only: dropout on its scene features and in its Perceiver while training (AFMConfig)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
     # support only: a directory of the segmenter's extra scenes (`afforddex data support-scenes`); the swapped scenes of
-    # the run's training objects and every shelf scene join its training set
+    # the run's training objects and any shelf-alone scenes join its training set
     support_scenes: str = ""
     average_last: float = 0.0  # ship the mean of the weights over this last fraction of the steps (0 = the last step's)
     hand: str = "leap_right"

@@ -132,8 +132,8 @@ class AffordanceItems(_Scenes):
 class SupportItems(_Scenes):
     """Support segmenter items: one per scene, a random subset of `points` scene points (fixed per item for
     validation), their normals and labels, 1 on the support (shelf or table), 0 on the object. With
-    `support_scenes` (data/scenes/support_scenes.py) the swapped scenes of these objects and every shelf scene
-    there are items too."""
+    `support_scenes` (data/scenes/support_scenes.py) the swapped scenes of these objects and any shelf-alone scenes
+    there are items too (marked "extra": read from that directory)."""
 
     def __init__(self, *args, support_scenes: Path | None = None, **kwargs) -> None:
         super().__init__(*args, **kwargs)

@@ -8,9 +8,10 @@ that in; neither has grasps or affordances, only the cloud and its labels:
 
 - swapped: a release object on the other of table and base (a mug on the base, a knife on the table), settled
   by MuJoCo and rendered as a dataset scene is; objects of the holder and the stand keep theirs.
-- shelf: a shelf alone on the table (base, holder or stand, its size drawn at random), every point support.
+- shelf: a shelf alone on the table (base, holder or stand, its size drawn at random), every point support
+  (`--shelves N`; none by default: in the trial of docs/models.md a bare pole taught the segmenter to gate pens).
 
-A training run takes the swapped scenes of its own training objects only, and every shelf scene.
+A training run takes the swapped scenes of its own training objects only, and any shelf scenes.
 """
 
 from __future__ import annotations
