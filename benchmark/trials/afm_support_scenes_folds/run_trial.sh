@@ -3,7 +3,8 @@
 # score on the gate trials' cached maps. Run from the repository root:
 #   benchmark/trials/afm_support_scenes_folds/run_trial.sh runs/sup_scenes dataset/support_scenes        # first rule
 #   benchmark/trials/afm_support_scenes_folds/run_trial.sh runs/sup_swapped runs/support_scenes_swapped  # second
-# (the second's scenes: `afforddex data support-scenes --shelves 0 --out runs/support_scenes_swapped`; the cached
+# (the first's scenes: `afforddex data support-scenes --shelves 20 --out dataset/support_scenes`; the second's:
+# `afforddex data support-scenes --shelves 0 --out runs/support_scenes_swapped`; the cached
 # maps: benchmark/trials/afm_support_gate_folds/cache_maps.py into runs/gate_cache)
 set -e
 runs=$1 scenes=$2
