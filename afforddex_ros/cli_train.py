@@ -116,8 +116,8 @@ def train(
     dropout: float = typer.Option(0.0, help="AFM only: dropout on its scene features and in its Perceiver while "
                                   "training, in [0, 1) (0: the paper's network; a trial, docs/models.md)"),
     support_scenes: Path = typer.Option(None, help="support only: the extra scenes of `afforddex data "
-                                        "support-scenes` (the training objects' swapped scenes and every shelf "
-                                        "scene join the training set)"),
+                                        "support-scenes` (the training objects' swapped scenes and any shelf-alone "
+                                        "scenes join the training set)"),
 ) -> None:
     """Train AFM, GFM, the evaluator or the support segmenter on a rebuilt dataset (resumable; several GPUs with --nproc, AFM and GFM)."""
     from afforddex_core.training.config import MODELS

@@ -9,6 +9,12 @@ from collections.abc import Callable
 from pathlib import Path
 
 
+def failed_scenes(out: Path) -> set[str]:
+    """The scenes OUT/failures.jsonl names (written by SceneProgress.failure)."""
+    path = out / "failures.jsonl"
+    return {json.loads(line)["scene"] for line in path.read_text().splitlines() if line.strip()} if path.exists() else set()
+
+
 class SceneProgress:
     def __init__(self, out: Path, total: int, report: Callable[[str], None], every: int) -> None:
         self.out, self.total, self.report, self.every = out, total, report, every

@@ -18,7 +18,7 @@ import numpy as np
 
 from afforddex_core.data.builder.plan import BuildError
 from afforddex_core.data.builder.pool import results
-from afforddex_core.data.builder.progress import SceneProgress
+from afforddex_core.data.builder.progress import SceneProgress, failed_scenes
 from afforddex_core.data.builder.rebuild import object_from_record, record_name
 from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
 from afforddex_core.data.objects import ObjectError, get_category
@@ -57,7 +57,7 @@ def build_support_scenes(release: Path, out: Path, shelves_per_kind: int = 0, wo
     swappable = [o for o in objects if SWAPPED_SUPPORT.get(_support(o)) is not None]
     tasks = [(f"swapped_{record_name(o)}", o, seed) for o in swappable]
     tasks += [(f"shelf_{kind}_{k:02d}", (kind, k), seed) for kind in SHELVES for k in range(shelves_per_kind)]
-    failed_before = _failed(out)
+    failed_before = failed_scenes(out)
     todo = [t for t in tasks if not (scenes_dir / f"{t[0]}.npz").exists() and t[0] not in failed_before]
     report(f"support scenes {release} -> {out}: {len(tasks)} scenes ({len(objects) - len(swappable)} objects keep "
            f"their support: holder, stand, user meshes), {len(tasks) - len(todo)} done or failed before, {len(todo)} "
@@ -82,11 +82,6 @@ def _support(o: dict) -> str | None:
         return get_category(o["category"]).support
     except ObjectError:
         return None
-
-
-def _failed(out: Path) -> set[str]:
-    path = out / "failures.jsonl"
-    return {json.loads(line)["scene"] for line in path.read_text().splitlines() if line} if path.exists() else set()
 
 
 def write_support_index(out: Path) -> list[dict]:
