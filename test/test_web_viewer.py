@@ -48,7 +48,9 @@ def _plan() -> PlanView:
                     np.zeros((2, 16)), np.array([0.9, 0.1]), "use the test cylinder by its top")
 
 
-def _screenshot(port: int, wait_text: str) -> tuple[np.ndarray, str]:
+def _screenshot(port: int, wait_text: str, hand: bool) -> tuple[np.ndarray, str]:
+    """The page once the canvas shows what _check_canvas looks for, or after 40 s (software WebGL on a loaded
+    machine can take longer than a few frames)."""
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
@@ -59,23 +61,39 @@ def _screenshot(port: int, wait_text: str) -> tuple[np.ndarray, str]:
             page.wait_for_selector("canvas", timeout=60_000)
             page.get_by_text(wait_text).first.wait_for(timeout=60_000)
             time.sleep(4.0)  # the scene's messages arrive and software WebGL draws a few frames
-            png = page.screenshot()
+            png, deadline = page.screenshot(), time.monotonic() + 40.0
+            while not _drawn(_canvas_figures(_rgb(png)), hand) and time.monotonic() < deadline:
+                time.sleep(1.0)
+                png = page.screenshot()
             values = page.locator("input").evaluate_all("els => els.map(e => e.value)")  # the selector's value
             text = page.inner_text("body") + "\n" + "\n".join(str(v) for v in values)
         finally:
             browser.close()
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")), text
+    return _rgb(png), text
+
+
+def _rgb(png: bytes) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
 
 
 def _near(img: np.ndarray, colour, tol: float = 40.0) -> int:
     return int((np.abs(img.astype(float) - np.asarray(colour, float)).sum(-1) < tol).sum())
 
 
-def _check_canvas(img: np.ndarray, what: str, hand: bool) -> dict:
+def _canvas_figures(img: np.ndarray) -> dict:
     scene = img[220:650, 200:650]  # the middle of the canvas: below the side panel and the notices
     bright = affordance_colours(np.array([0.9]))[0]
-    found = {"std": float(scene.std()), "colours": int(len(np.unique(scene.reshape(-1, 3), axis=0))),
-             "high_affordance_px": _near(scene, bright), "hand_px": _near(scene, HAND_COLOUR, 90.0)}
+    return {"std": float(scene.std()), "colours": int(len(np.unique(scene.reshape(-1, 3), axis=0))),
+            "high_affordance_px": _near(scene, bright), "hand_px": _near(scene, HAND_COLOUR, 90.0)}
+
+
+def _drawn(found: dict, hand: bool) -> bool:
+    return found["std"] > 10 and found["colours"] > 100 and found["high_affordance_px"] > 30 and (
+        not hand or found["hand_px"] > 200)
+
+
+def _check_canvas(img: np.ndarray, what: str, hand: bool) -> dict:
+    found = _canvas_figures(img)
     print(f"{what}: {found}")
     assert found["std"] > 10 and found["colours"] > 100, f"the 3D canvas looks blank: {found}"
     assert found["high_affordance_px"] > 30, f"no high-affordance colour on the canvas: {found}"
@@ -99,7 +117,7 @@ def test_a_plan_file_shows_the_affordance_and_the_selected_grasp(tmp_path):
     path = save_plan(tmp_path / "plan.npz", _plan())
     proc, port = _serve([str(path)], tmp_path)
     try:
-        img, text = _screenshot(port, "use the test cylinder")
+        img, text = _screenshot(port, "use the test cylinder", hand=True)
     finally:
         proc.terminate()
         proc.wait(timeout=20)
@@ -126,7 +144,7 @@ def test_live_mode_shows_what_the_topics_carry(tmp_path, probe):
     marker_pub.publish(grasp_markers(grasps, hand, "world", probe.node.get_clock().now().to_msg()))
     proc, port = _serve(["--live"], tmp_path)
     try:
-        img, text = _screenshot(port, "live:")
+        img, text = _screenshot(port, "live:", hand=False)
     finally:
         proc.terminate()
         code = proc.wait(timeout=60)  # under the full suite's load on two cores it has taken over 20 s
