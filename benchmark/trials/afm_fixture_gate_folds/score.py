@@ -16,7 +16,7 @@ from scipy.spatial import cKDTree
 from afforddex_core.affordance.fixtures import FixtureGate
 from afforddex_core.affordance.metrics import point_iou
 
-NEIGHBOURS, LEVEL, UNGATED_FOLDS = 32, 0.3, (0.2588, 0.2840, 0.3649)
+NEIGHBOURS, LEVEL = 32, 0.3
 cache = Path(sys.argv[1])
 gate = FixtureGate()
 result: dict = {}
@@ -43,6 +43,6 @@ for arm in ("ungated", "gated"):
                                   f" (mean {v:.4f})" for f, v in zip("123", folds, strict=True))
           + f"; three-fold mean {np.mean(folds):.4f}")
 gated = result["gated"]
-result["gain"] = bool(gated["mean"] >= 0.3126 and all(g >= u for g, u in zip(gated["folds"], UNGATED_FOLDS, strict=True)))
+result["gain"] = bool(gated["mean"] >= 0.3126 and all(g >= u for g, u in zip(gated["folds"], result["ungated"]["folds"], strict=True)))
 print("gain by the rule:", result["gain"])
 print(json.dumps(result, indent=1))
