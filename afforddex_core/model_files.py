@@ -14,6 +14,7 @@ import torch
 
 from afforddex_core.affordance.afm import AffordanceFlow, AFMConfig
 from afforddex_core.affordance.ensemble import AFMEnsemble
+from afforddex_core.affordance.fixtures import FixtureConfig, FixtureGate
 from afforddex_core.affordance.support import SupportConfig, SupportSegmenter
 from afforddex_core.eval.evaluator import EvaluatorConfig, GraspEvaluator
 from afforddex_core.grasp.gfm import GFMConfig, GraspFlow
@@ -57,6 +58,11 @@ def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[to
     model = _network(path, ck)
     if ck["kind"] == "afm" and "support" in ck:  # a support segmenter embedded by `calibrate-afm --support`
         model.support = _network(path, {**ck["support"], "kind": "support"})
+    if ck["kind"] == "afm" and "fixtures" in ck:  # the known-fixture gate set by `calibrate-afm --fixtures`
+        try:
+            model.support = FixtureGate(FixtureConfig.from_dict(ck["fixtures"]))
+        except ValueError as e:
+            raise ValueError(f"{path}: {e}; it was written by another version of AffordDex") from e
     meta = {k: v for k, v in ck.items() if k not in ("model", "optimizer")}
     return model.to(device).eval(), meta
 

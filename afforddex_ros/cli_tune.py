@@ -98,6 +98,9 @@ def calibrate_afm(
                                  "then 0 on what it sees as shelf or table"),
     support_threshold: float = typer.Option(None, help="support probability above which the map is 0, in (0, 1) "
                                             "(default: the segmenter's own, 0.5)"),
+    fixtures: bool = typer.Option(None, "--fixtures/--no-fixtures", help="set the map to 0 on the known fixtures "
+                                  "(the dataset's base, pen holder and stand) found in the cloud by their shapes, or "
+                                  "stop doing so (default: keep the source's)"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
     from afforddex_core.training.calibrated_file import InferenceSettings, recorded_calibration, write_calibrated
@@ -116,7 +119,7 @@ def calibrate_afm(
                                      neighbours if neighbours is not None else best.get("neighbours"), chosen_on,
                                      mean_map if mean_map is not None else tuning_sampler,
                                      otsu if otsu is not None else (bool(best.get("otsu", False)) if best else None),
-                                     None if support is None else str(support), support_threshold)
+                                     None if support is None else str(support), support_threshold, fixtures)
         state = write_calibrated(afm, settings, out)
     except (FileNotFoundError, ValueError, KeyError, json.JSONDecodeError) as e:
         typer.echo(f"error: {e}", err=True)

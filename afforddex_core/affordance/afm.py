@@ -21,8 +21,7 @@ from torch import nn
 
 from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
-from afforddex_core.affordance.subsets import predict_on_subsets
-from afforddex_core.affordance.support import SupportSegmenter
+from afforddex_core.affordance.subsets import SupportMasker, predict_on_subsets
 from afforddex_core.geometry.normals import batch_outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
 from afforddex_core.nn.embeddings import DirectionEmbedding, TimeEmbedding
@@ -81,7 +80,8 @@ class AffordanceFlow(nn.Module):
         self.time = TimeEmbedding(cfg.dim)
         self.perceiver = PerceiverIO(cfg.dim, cfg.dim, cfg.dim, cfg.depth, cfg.heads, cfg.dropout)
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
-        self.support: SupportSegmenter | None = None  # predict() zeroes the map where it sees support (support.py)
+        # predict() zeroes the map where this sees support (support.py's segmenter or fixtures/' known fixtures)
+        self.support: SupportMasker | None = None
 
     def sentence_for(self, sentence: str, category: str | None) -> str:
         """The sentence as this AFM was trained to read it: with the category masked for a masked AFM."""

@@ -31,9 +31,12 @@ class SubsetSampler(Protocol):
 
 
 class SupportMasker(Protocol):
-    """What predict_on_subsets needs of a support segmenter (support.py)."""
+    """What predict_on_subsets needs of a support gate: a segmenter (support.py) or the known fixtures
+    (fixtures/)."""
 
     def support_mask(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> torch.Tensor: ...
+
+    def words(self) -> str: ...
 
 
 def subsets_per_flow(subsets: int, flows: int) -> int:

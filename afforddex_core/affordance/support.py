@@ -68,6 +68,9 @@ class SupportSegmenter(nn.Module):
         clouds, subs, sub_normals = random_subsets(points, normals, m, k, generator)
         return spread_mean(torch.sigmoid(self.logits(subs, sub_normals)), clouds, subs, k)
 
+    def words(self) -> str:
+        return f"0 where its support segmenter sees shelf or table (probability above {self.cfg.threshold:g})"
+
     @torch.no_grad()
     def support_mask(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> torch.Tensor:
         """(B, N) True where a point is seen as support; all False for a cloud it would take whole (no object

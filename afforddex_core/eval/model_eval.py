@@ -196,7 +196,7 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
             "afm_inference": f"{afm.cfg.subsets} random {afm.cfg.subset_points}-point subsets, averaged"
                              + ("" if afm.cfg.calibration.identity else
                                 f"; calibrated: {afm.cfg.calibration.words()}")
-                             + ("; 0 where its support segmenter sees shelf or table" if afm.support is not None else ""),
+                             + ("" if afm.support is None else f"; {afm.support.words()}"),
             "part_mask_oracle_iou": float(np.mean(part_ious)) if part_ious else float("nan"),
             "point_iou_by_category": iou_by_key([c for c, _ in map_groups], ious, part_ious),
             "point_iou_by_part": iou_by_key([f"{c}/{p}" for c, p in map_groups], ious, part_ious),

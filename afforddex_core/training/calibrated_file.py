@@ -1,6 +1,7 @@
 """Write an AFM checkpoint with other inference settings (`afforddex calibrate-afm`): the starting-noise
-temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`, and a support
-segmenter that gates the map (affordance/support.py); and a GFM
+temperature and the map calibration (affordance/calibration.py), as chosen by `afforddex tune-afm`, and a gate
+that sets the map to 0 off the object: a support segmenter (affordance/support.py) or the known fixtures
+(affordance/fixtures/); and a GFM
 checkpoint with another starting-noise temperature (`afforddex calibrate-gfm`).
 
 The weights, train config and data hash are the source's (model.pt, last.pt or an epoch checkpoint, kept in
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from afforddex_core.affordance.calibration import MapCalibration
+from afforddex_core.affordance.fixtures import FixtureConfig
 from afforddex_core.training import checkpoint
 
 
@@ -27,6 +29,7 @@ class InferenceSettings:
     otsu: bool | None = None  # each map's Otsu level (AFMConfig.otsu_level); None: keep the source's
     support: str | None = None  # a support segmenter checkpoint to embed (affordance/support.py); None: keep the source's
     support_threshold: float | None = None  # the gate's support-probability level; None: the segmenter's own
+    fixtures: bool | None = None  # the known-fixture gate (affordance/fixtures/); None: keep the source's
 
 
 def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
@@ -65,7 +68,16 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
         state["support"] = support_entry(checkpoint.load(Path(settings.support)), settings.support)
     if settings.support_threshold is not None:
         state["support"] = _with_threshold(state.get("support"), settings.support_threshold)
+    if settings.fixtures is not None:
+        state.pop("fixtures", None)
+        if settings.fixtures:
+            state["fixtures"] = FixtureConfig().to_dict()
+    if "fixtures" in state and "support" in state:
+        raise ValueError("an AFM file gates by a support segmenter or by the known fixtures, not both: "
+                         + ("give --no-fixtures with --support" if settings.support is not None
+                            else "this one carries a support segmenter; start from a file without one"))
     record["support"] = state["support"]["source"] if "support" in state else None
+    record["fixtures"] = "fixtures" in state
     if "support" in state:
         record["support_threshold"] = state["support"]["model_config"]["threshold"]
     state["model_config"], state["calibration"] = cfg, record

@@ -6,6 +6,7 @@ import csv
 from collections.abc import Sequence
 from pathlib import Path
 
+from afforddex_core.affordance.fixtures import FixtureConfig
 from afforddex_core.training import checkpoint
 from afforddex_core.training.calibrated_file import recorded_calibration
 
@@ -101,7 +102,12 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
 
 
 def _support_lines(state: dict) -> list[str]:
-    """The card's line on an embedded support segmenter (affordance/support.py), if the AFM file has one."""
+    """The card's line on the AFM file's gate: an embedded support segmenter (affordance/support.py) or the known
+    fixtures (affordance/fixtures/), if it has one."""
+    if "fixtures" in state:
+        return [f"- fixture gate: the map is 0 on the known fixtures found in the cloud by their shapes "
+                f"({FixtureConfig.from_dict(state['fixtures']).words()}; affordance/fixtures/), less the points "
+                f"within {state['fixtures'].get('object_margin', 0.004) * 1e3:g} mm of the rest"]
     if "support" not in state:
         return []
     sup = state["support"]

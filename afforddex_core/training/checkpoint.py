@@ -46,5 +46,5 @@ def inference_state(ckpt: dict) -> dict:
     """What model.pt keeps: weights in half precision (they load back as float32)."""
     weights = {k: (v.half() if v.is_floating_point() else v) for k, v in ckpt["model"].items()}
     keep = ("kind", "model_config", "train_config", "data_hash", "support_scenes_hash", "metrics", "epoch", "seconds",
-            "sentence_encoder", "members", "calibration", "support")
+            "sentence_encoder", "members", "calibration", "support", "fixtures")
     return {"format": FORMAT, "model": weights, **{k: ckpt[k] for k in keep if k in ckpt}}
