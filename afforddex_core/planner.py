@@ -23,6 +23,8 @@ import fpsample
 import numpy as np
 import torch
 
+from afforddex_core.affordance.fixtures import FixtureConfig, FixtureGate
+from afforddex_core.geometry.normals import outward_normals
 from afforddex_core.grasp.encoding import GraspCoder
 from afforddex_core.grasp.optimize import OptimizeConfig, optimize_grasps
 from afforddex_core.hand.config import load_hand_config
@@ -120,6 +122,8 @@ class GraspPlanner:
             config = dataclasses.replace(config, optimize=dataclasses.replace(config.optimize, compiled=True))
         self.config = config
         self.afm, self.afm_meta = load_model(afm or shipped_dir() / "afm.pt", self.device)
+        if isinstance(self.afm.support, FixtureGate):  # the fixtures stand on the planner's table
+            self.afm.support = self.afm.support.on_table(config.optimize.table_z or 0.0)
         self.gfm, self.gfm_meta = load_model(gfm or shipped_dir() / "gfm.pt", self.device)
         if self.afm_meta["kind"] != "afm" or self.gfm_meta["kind"] != "gfm":
             raise ValueError("the afm and gfm checkpoints are swapped or of the wrong kind")
@@ -210,13 +214,32 @@ class GraspPlanner:
         """(1, D) features of the full sentence (the GFM's) and the (1, 6) direction."""
         return self.text.encode([instruction.sentence]).to(self.device), self._direction(instruction)
 
-    def affordance(self, points: np.ndarray, instruction: Instruction) -> np.ndarray:
+    def affordance(self, points: np.ndarray, instruction: Instruction,
+                   normals: torch.Tensor | None = None) -> np.ndarray:
+        """The AFM's map of the cloud (N, 3); `normals` (1, N, 3): the AFM's cloud normals, estimated when None."""
         text = self.afm.sentence_features(self.text, instruction.sentence, instruction.category).to(self.device)
         direction = self._direction(instruction)
         gen = torch.Generator(device=self.device).manual_seed(self.config.seed)
         pts = torch.from_numpy(points).to(self.device)[None]
-        return self.afm.predict(pts, text, direction, self.config.afm_steps, gen,
-                                normals=self.afm.cloud_normals(pts))[0].cpu().numpy()
+        if normals is None:
+            normals = self.afm.cloud_normals(pts)
+        return self.afm.predict(pts, text, direction, self.config.afm_steps, gen, normals=normals)[0].cpu().numpy()
+
+    def affordance_and_notes(self, points: np.ndarray, instruction: Instruction) -> tuple[np.ndarray, list[str]]:
+        """The AFM's map of the cloud and what its known-fixture gate found there (fixture_notes)."""
+        with torch.inference_mode():
+            normals = self.afm.cloud_normals(torch.from_numpy(points).to(self.device)[None])
+            return self.affordance(points, instruction, normals), self.fixture_notes(points, normals)
+
+    def fixture_notes(self, points: np.ndarray, normals: torch.Tensor | None) -> list[str]:
+        """What the AFM's known-fixture gate found in the cloud (its map is 0 there), one note a fixture;
+        `normals` (1, N, 3): those the AFM was given (None: estimated here, as the gate does)."""
+        gate = self.afm.support
+        if not isinstance(gate, FixtureGate):
+            return []
+        normals = outward_normals(points) if normals is None else normals[0].cpu().numpy()
+        return [f"the affordance is 0 on {int(mask.sum())} points of what looks like a {FixtureConfig.name_of(name)} "
+                "(a known fixture: `calibrate-afm --fixtures` chooses them)" for name, mask in gate.found(points, normals)]
 
     def warm_up(self, num_grasps: int = 0) -> float:
         """Plan once on a catalogue mug; returns the seconds taken. A compiled planner compiles for that grasp
@@ -241,8 +264,8 @@ class GraspPlanner:
         instruction = self.instruction_for(instruction, command, world_from_camera, image)
         limitations += self.category_notes(instruction)
         lap("intention")
-        with torch.inference_mode():
-            affordance = self.affordance(points, instruction)
+        affordance, notes = self.affordance_and_notes(points, instruction)
+        limitations += notes
         lap("afm")
         result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limitations)
         return self.grasps_for(result, count, watch, arm_q)

@@ -60,7 +60,8 @@ class AffordanceNode(Node):
             points, notes = self.planner.prepare_cloud(cloud_points(msg))
             instruction = self.planner.instruction_for(instruction_from_msg(request.instruction), None)
             with self.lock:
-                affordance = self.planner.affordance(points, instruction)
+                affordance, fixtures = self.planner.affordance_and_notes(points, instruction)
+            notes += fixtures
         except (PlanningError, ValueError) as err:
             response.success, response.message = False, str(err)
             self.get_logger().warning(f"GenerateAffordance refused: {err}")

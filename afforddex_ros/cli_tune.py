@@ -98,9 +98,9 @@ def calibrate_afm(
                                  "then 0 on what it sees as shelf or table"),
     support_threshold: float = typer.Option(None, help="support probability above which the map is 0, in (0, 1) "
                                             "(default: the segmenter's own, 0.5)"),
-    fixtures: bool = typer.Option(None, "--fixtures/--no-fixtures", help="set the map to 0 on the known fixtures "
-                                  "(the dataset's base, pen holder and stand) found in the cloud by their shapes, or "
-                                  "stop doing so (default: keep the source's)"),
+    fixtures: str = typer.Option(None, help="set the map to 0 on the known fixtures found in the cloud by their "
+                                 "shapes: all, none, or some of base,holder,stand (the dataset's cylindrical base, pen "
+                                 "holder and headphone stand; default: keep the source's)"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
     from afforddex_core.training.calibrated_file import InferenceSettings, recorded_calibration, write_calibrated

@@ -245,11 +245,13 @@ class GraspGenerationNode(Node):
         with self.lock:
             if reply is None:
                 notes.append("affordance service not up: predicted in-process")
-                affordance = self.planner.affordance(points, instruction)
+                affordance, fixtures = self.planner.affordance_and_notes(points, instruction)
+                limits += fixtures
             elif not reply.success:
                 raise PlanningError(f"affordance: {reply.message}")
             else:
                 points, affordance = affordance_from_cloud(reply.affordance)
+                limits += self.planner.fixture_notes(points, None)  # the service's gate, seen the same way
             lap("afm")
             result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limits)
             return self.planner.grasps_for(result, count, watch, self._arm_start(notes)), notes

@@ -29,7 +29,8 @@ class InferenceSettings:
     otsu: bool | None = None  # each map's Otsu level (AFMConfig.otsu_level); None: keep the source's
     support: str | None = None  # a support segmenter checkpoint to embed (affordance/support.py); None: keep the source's
     support_threshold: float | None = None  # the gate's support-probability level; None: the segmenter's own
-    fixtures: bool | None = None  # the known-fixture gate (affordance/fixtures/); None: keep the source's
+    # the known-fixture gate (affordance/fixtures/): "all", "none" or some of "base,holder,stand"; None: keep the source's
+    fixtures: str | None = None
 
 
 def _inference_copy(source: dict, kind: str, refusal: str, source_path: str) -> tuple[dict, dict]:
@@ -70,11 +71,12 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
         state["support"] = _with_threshold(state.get("support"), settings.support_threshold)
     if settings.fixtures is not None:
         state.pop("fixtures", None)
-        if settings.fixtures:
-            state["fixtures"] = FixtureConfig().to_dict()
+        chosen = FixtureConfig.of_shapes(settings.fixtures)
+        if chosen.fixtures():
+            state["fixtures"] = chosen.to_dict()
     if "fixtures" in state and "support" in state:
         raise ValueError("an AFM file gates by a support segmenter or by the known fixtures, not both: "
-                         + ("give --no-fixtures with --support" if settings.support is not None
+                         + ("give --fixtures none with --support" if settings.support is not None
                             else "this one carries a support segmenter; start from a file without one"))
     record["support"] = state["support"]["source"] if "support" in state else None
     record["fixtures"] = "fixtures" in state

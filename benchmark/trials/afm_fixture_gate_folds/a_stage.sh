@@ -6,7 +6,7 @@ set -e
 runs=${1:-runs/fx}
 ck=afforddex_core/checkpoints/leap_right_open_set_a
 mkdir -p "$runs/gated" "$runs/shipped_backup"
-.venv/bin/afforddex calibrate-afm $ck/afm.pt --fixtures --out "$runs/gated/afm.pt"
+.venv/bin/afforddex calibrate-afm $ck/afm.pt --fixtures all --out "$runs/gated/afm.pt"
 cp $ck/afm.pt $ck/afm.md "$runs/shipped_backup/"
 restore() { cp "$runs/shipped_backup/afm.pt" "$runs/shipped_backup/afm.md" $ck/; }
 trap restore EXIT
