@@ -60,7 +60,12 @@ def calibrated_state(source: dict, settings: InferenceSettings, source_path: str
         cfg["mean_map"] = bool(settings.mean_map)
     if settings.otsu is not None:
         cfg["otsu_level"] = bool(settings.otsu)
-    record = {"source": source_path, "chosen_on": settings.chosen_on,
+    earlier = source.get("calibration") or {}
+    retuned = any(v is not None for v in (settings.temperature, settings.level, settings.neighbours,
+                                          settings.mean_map, settings.otsu))
+    # the weights' own file and what the settings were chosen on carry over when only a gate changes
+    record = {"source": earlier.get("source", source_path),
+              "chosen_on": settings.chosen_on if retuned or not earlier else earlier.get("chosen_on", ""),
               "temperature": cfg.get("temperature"), "level": cfg.get("calibration_level", 0.5),
               "neighbours": cfg.get("smoothing_neighbours", 0), "mean_map": cfg.get("mean_map", False),
               "otsu": cfg.get("otsu_level", False)}

@@ -1,0 +1,140 @@
+"""The known-fixture gate (affordance/fixtures/): the dataset's base, pen holder and stand are found by their shapes
+in rendered scene clouds, objects on the table are left alone, and an AFM file set to it (`calibrate-afm
+--fixtures all`) zeroes every map there."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from test_afm_ensemble import _constant_flow, _save
+
+from afforddex_core.affordance.fixtures import FixtureConfig, FixtureGate
+from afforddex_core.data.objects.catalog import sample_object
+from afforddex_core.data.scenes.cloud import SHELF, render_scene
+from afforddex_core.data.scenes.placement import place
+from afforddex_core.geometry.normals import outward_normals
+from afforddex_core.model_files import load_model
+from afforddex_core.training.calibrated_file import InferenceSettings, write_calibrated
+
+
+def _scene(category: str, index: int = 3) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(points, estimated normals, shelf labels) of a catalogue object's rendered scene on its own support."""
+    obj = sample_object(category, index, 0)
+    placement = place(obj, 0)
+    cloud = render_scene(obj, placement.scene_from_object, placement.support, 0)
+    return cloud.points, outward_normals(cloud.points), cloud.object_label == SHELF
+
+
+@pytest.mark.parametrize("category", ["hammer", "knife", "pen", "headphones"])
+def test_a_fixture_under_an_object_is_found_and_the_object_kept(category):
+    points, normals, shelf = _scene(category)
+    mask = FixtureGate().cloud_mask(points, normals)
+    assert shelf.sum() > 500
+    assert (mask & shelf).sum() > 0.8 * shelf.sum()
+    assert (mask & ~shelf).sum() < 0.02 * (~shelf).sum()
+
+
+@pytest.mark.parametrize("category", ["bottle", "mug", "cylinder", "cup"])
+def test_no_point_of_an_object_standing_on_the_table_is_gated(category):
+    points, normals, shelf = _scene(category)
+    assert not shelf.any()
+    assert not FixtureGate().cloud_mask(points, normals).any()
+
+
+def _cylinder(radius: float, top: float, n: int = 3000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Points and outward normals of a vertical cylinder's side from the table cut (4 mm) to `top`, at the origin."""
+    rng = np.random.default_rng(seed)
+    a, z = rng.uniform(0, 2 * np.pi, n), rng.uniform(0.004, top, n)
+    normals = np.stack([np.cos(a), np.sin(a), np.zeros(n)], axis=1)
+    return np.stack([radius * np.cos(a), radius * np.sin(a), z], axis=1), normals
+
+
+def _slab(top: float, n: int = 1500, seed: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """The upper face of a flat 16 x 4 cm object lying across the top of the cylinder."""
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform([-0.08, -0.02], [0.08, 0.02], (n, 2))
+    return np.column_stack([xy, np.full(n, top + 0.01)]), np.tile([0.0, 0.0, 1.0], (n, 1))
+
+
+def test_a_cylinder_of_the_base_radius_is_a_base_only_where_it_ends_under_an_object():
+    gate = FixtureGate()
+    side, side_n = _cylinder(0.03, 0.10)
+    slab, slab_n = _slab(0.10)
+    carried = gate.cloud_mask(np.concatenate([side, slab]), np.concatenate([side_n, slab_n]))
+    assert carried[: len(side)].mean() > 0.95 and not carried[len(side):].any()
+    bottle, bottle_n = _cylinder(0.03, 0.20)  # the same side going on above the base's height: a bottle
+    assert not gate.cloud_mask(bottle, bottle_n).any()
+    alone, alone_n = _cylinder(0.03, 0.10)  # nothing on it: a solid cylinder is an object
+    assert not gate.cloud_mask(alone, alone_n).any()
+
+
+def test_calibrate_afm_sets_the_gate_and_every_predict_is_zero_on_the_fixture(tmp_path):
+    afm_path = _save(_constant_flow(0.8), tmp_path / "afm.pt", 0)
+    state = write_calibrated(afm_path, InferenceSettings(fixtures="all"), tmp_path / "gated.pt")
+    assert state["calibration"]["fixtures"] and FixtureConfig.from_dict(state["fixtures"]) == FixtureConfig()
+    afm, _ = load_model(tmp_path / "gated.pt")
+    assert isinstance(afm.support, FixtureGate) and "known fixtures" in afm.support.words()
+    points, normals, shelf = _scene("hammer")
+    pts, nrm = torch.from_numpy(points)[None], torch.from_numpy(normals)[None]
+    got = afm.predict(pts, torch.randn(1, 8), torch.eye(6)[None, 0], temperature=0.0, normals=nrm)[0]
+    mask = afm.support.support_mask(pts, nrm)[0]
+    assert bool((mask & torch.from_numpy(shelf)).sum() > 0.8 * shelf.sum())
+    assert torch.all(got[mask] == 0.0) and torch.allclose(got[~mask], torch.full_like(got[~mask], 0.8), atol=1e-3)
+    again = write_calibrated(tmp_path / "gated.pt", InferenceSettings(level=0.4), tmp_path / "again.pt")
+    assert "fixtures" in again  # kept when calibrated again
+    off = write_calibrated(tmp_path / "gated.pt", InferenceSettings(fixtures="none"), tmp_path / "off.pt")
+    assert "fixtures" not in off and load_model(tmp_path / "off.pt")[0].support is None
+
+
+def test_one_gate_at_a_time_and_unknown_fixture_settings_are_refused(tmp_path):
+    from test_support_gate import SMALL_SUPPORT, _save_support
+
+    from afforddex_core.affordance.support import SupportSegmenter
+
+    afm_path = _save(_constant_flow(0.5), tmp_path / "afm.pt", 0)
+    _save_support(SupportSegmenter(SMALL_SUPPORT).eval(), tmp_path / "support.pt")
+    with pytest.raises(ValueError, match="not both"):
+        write_calibrated(afm_path, InferenceSettings(support=str(tmp_path / "support.pt"), fixtures="all"),
+                         tmp_path / "out.pt")
+    with pytest.raises(ValueError, match="does not know"):
+        FixtureConfig.from_dict({**FixtureConfig().to_dict(), "shelf": {}})
+    with pytest.raises(ValueError, match="does not know"):
+        FixtureConfig.from_dict({**FixtureConfig().to_dict(), "base": {"radius": 0.03, "colour": "red"}})
+
+
+def test_a_cell_chooses_its_fixtures_by_name():
+    points, normals, shelf = _scene("headphones")
+    assert FixtureGate(FixtureConfig.of_shapes("stand")).cloud_mask(points, normals).any()
+    assert not FixtureGate(FixtureConfig.of_shapes("base,holder")).cloud_mask(points, normals).any()
+    assert FixtureConfig.of_shapes("all") == FixtureConfig() and not FixtureConfig.of_shapes("none").fixtures()
+    with pytest.raises(ValueError, match="unknown fixture shelf"):
+        FixtureConfig.of_shapes("base,shelf")
+
+
+def test_the_shipped_planner_gates_the_base_and_says_so_on_its_own_table_height():
+    from afforddex_core.planner import GraspPlanner
+
+    planner = GraspPlanner()
+    assert isinstance(planner.afm.support, FixtureGate)  # the shipped AFM carries the gate
+    points, _, shelf = _scene("hammer")
+    result = planner.plan(points, command="hold the hammer by its handle", num_grasps=2)
+    assert any("cylindrical base" in n for n in result.limitations)
+    assert np.array_equal(result.points, points)  # a 4096-point cloud is taken whole
+    assert (result.affordance[shelf] == 0.0).mean() > 0.8 and result.affordance[~shelf].max() > 0.5
+    mug, _, _ = _scene("mug")
+    assert not any("fixture" in n for n in planner.plan(mug, command="use the mug", num_grasps=2).limitations)
+    raised = points + np.array([0.0, 0.0, 0.7], dtype=np.float32)  # a table top at z = 0.7 of the cloud's frame
+    assert not planner.fixture_notes(raised, None)
+    planner.afm.support = planner.afm.support.on_table(0.7)
+    assert any("cylindrical base" in n for n in planner.fixture_notes(raised, None))
+
+
+def test_setting_only_the_gate_keeps_where_the_weights_and_settings_came_from(tmp_path):
+    afm_path = _save(_constant_flow(0.5), tmp_path / "afm.pt", 0)
+    tuned = write_calibrated(afm_path, InferenceSettings(level=0.4, chosen_on="three folds"), tmp_path / "tuned.pt")
+    gated = write_calibrated(tmp_path / "tuned.pt", InferenceSettings(fixtures="all"), tmp_path / "gated.pt")
+    assert tuned["calibration"]["source"] == gated["calibration"]["source"] == str(afm_path)
+    assert gated["calibration"]["chosen_on"] == "three folds" and gated["calibration"]["level"] == 0.4
+    retuned = write_calibrated(tmp_path / "gated.pt", InferenceSettings(level=0.3), tmp_path / "retuned.pt")
+    assert retuned["calibration"]["chosen_on"] == "" and "fixtures" in retuned
