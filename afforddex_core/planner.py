@@ -79,6 +79,8 @@ class PlannerConfig:
     max_distance: float = 20.0  # m from the world origin: farther points are not a tabletop scene (units? frame?)
     min_height: float = 0.01  # m: flatter clouds hold no object
     seed: int = 0
+    # the AFM's known-fixture gate for this cell: "all", "none" or some of "base,holder,stand"; None: the AFM file's
+    fixtures: str | None = None
     optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
     # torch.compile the GFM's velocity network and the optimisation's steps: on 2 CPU cores a call takes about
     # 1 s less, after a first call that compiles for about a minute. The graphs are compiled for the first
@@ -122,8 +124,7 @@ class GraspPlanner:
             config = dataclasses.replace(config, optimize=dataclasses.replace(config.optimize, compiled=True))
         self.config = config
         self.afm, self.afm_meta = load_model(afm or shipped_dir() / "afm.pt", self.device)
-        if isinstance(self.afm.support, FixtureGate):  # the fixtures stand on the planner's table
-            self.afm.support = self.afm.support.on_table(config.optimize.table_z or 0.0)
+        self._set_fixtures(config.fixtures)
         self.gfm, self.gfm_meta = load_model(gfm or shipped_dir() / "gfm.pt", self.device)
         if self.afm_meta["kind"] != "afm" or self.gfm_meta["kind"] != "gfm":
             raise ValueError("the afm and gfm checkpoints are swapped or of the wrong kind")
@@ -145,6 +146,19 @@ class GraspPlanner:
         self.text = text_encoder
         self.reachability = reachability
         self.compiled_batch: int | None = None  # the grasp count the compiled graphs were built for
+
+    def _set_fixtures(self, names: str | None) -> None:
+        """The AFM's known-fixture gate: the cell's choice (`names`) or the file's, on the planner's table."""
+        if names is not None:
+            chosen = FixtureConfig.of_shapes(names)  # ValueError for an unknown name
+            if chosen.fixtures() and self.afm.support is not None and not isinstance(self.afm.support, FixtureGate):
+                raise ValueError("this AFM file gates by a support segmenter; fixtures cannot be added to it")
+            if chosen.fixtures():
+                self.afm.support = FixtureGate(chosen)
+            elif isinstance(self.afm.support, FixtureGate):
+                self.afm.support = None
+        if isinstance(self.afm.support, FixtureGate):  # the fixtures stand on the planner's table
+            self.afm.support = self.afm.support.on_table(self.config.optimize.table_z or 0.0)
 
     # ----- the stages -----
     def prepare_cloud(self, cloud: np.ndarray) -> tuple[np.ndarray, list[str]]:

@@ -8,6 +8,7 @@ Publishes  /afforddex/affordance (PointCloud2 x y z affordance, transient local)
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 
 from rclpy.callback_groups import ReentrantCallbackGroup
@@ -37,8 +38,14 @@ class AffordanceNode(Node):
         service = declare(self, "service_name", "/afforddex/generate_affordance", "GenerateAffordance service")
         cloud_topic = declare(self, "scene_cloud_topic", "/afforddex/scene_cloud", "Latest fused scene cloud")
         out_topic = declare(self, "affordance_topic", "/afforddex/affordance", "Latest affordance cloud")
-        self.frame = declare(self, "world_frame", "world", "The frame clouds must be in (z up, table top at z = 0)")
-        self.planner = GraspPlanner(afm or None, gfm or None, PlannerConfig(afm_steps=steps, afm_points=points))
+        self.frame = declare(self, "world_frame", "world", "The frame clouds must be in (z up)")
+        table_z = declare(self, "table_top_z", 0.0, "z of the table top in world_frame (m): the AFM's known fixtures "
+                          "stand on it", low=-10.0, high=10.0)
+        fixtures = declare(self, "fixtures", "", "Known fixtures whose points get no affordance: all, none or some of "
+                           "base,holder,stand (empty: the AFM file's)")
+        cfg = PlannerConfig(afm_steps=steps, afm_points=points, fixtures=fixtures or None)
+        cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, table_z=table_z))
+        self.planner = GraspPlanner(afm or None, gfm or None, cfg)
         self.lock = threading.Lock()
         self.latest = LatestCloud(declare_cloud_wait(self))
         group = ReentrantCallbackGroup()

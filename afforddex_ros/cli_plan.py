@@ -20,13 +20,13 @@ COMPILE_HELP = ("torch.compile the GFM's network and the optimisation's steps: a
 
 def _planner(afm: Path | None, gfm: Path | None, iterations: int, afm_steps: int, gfm_steps: int, seed: int,
              table_z: float | None = 0.0, compiled: bool = False, gfm_temperature: float | None = None,
-             reachability=None):
+             reachability=None, fixtures: str | None = None):
     import dataclasses
 
     from afforddex_core.planner import GraspPlanner, PlannerConfig
 
     cfg = PlannerConfig(afm_steps=afm_steps, gfm_steps=gfm_steps, seed=seed, compiled=compiled,
-                        gfm_temperature=gfm_temperature)
+                        gfm_temperature=gfm_temperature, fixtures=fixtures)
     cfg = dataclasses.replace(cfg, optimize=dataclasses.replace(cfg.optimize, iterations=iterations, table_z=table_z))
     return GraspPlanner(afm, gfm, cfg, reachability=reachability)
 
@@ -67,6 +67,8 @@ def plan(
     base_pose: str = typer.Option(None, help="the arm base in the cloud's frame, 'x,y,z,roll,pitch,yaw' (m, rad; the "
                                   "demo's: -0.55,0,0,0,0,0): rank with the grasp_generation node's execution check, "
                                   "each grasp's arm motion planned from home against the table and the cloud"),
+    fixtures: str = typer.Option(None, help="the known fixtures whose points get no affordance: all, none, or some "
+                                 "of base,holder,stand (default: the AFM file's; the shipped AFM's: all)"),
 ) -> None:
     """Plan grasps for a command on a cloud; print them and draw a PNG."""
     from afforddex_core.perception.cloud_files import read_cloud
@@ -77,7 +79,7 @@ def plan(
         reach = None if base_pose is None else _arm_check(base_pose, None if no_table else table_top_z)
         points = read_cloud(cloud)
         planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z, compiled,
-                           gfm_temperature, reach)
+                           gfm_temperature, reach, fixtures)
         result = planner.plan(points, command=command, num_grasps=grasps)
     except (PlanningError, ValueError, FileNotFoundError) as err:
         typer.echo(f"error: {err}", err=True)

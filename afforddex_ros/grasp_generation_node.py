@@ -87,7 +87,9 @@ class GraspGenerationNode(Node):
                            "torch.compile the GFM's network and the optimisation's steps: about 1 s less per "
                            "request on 2 CPU cores; the node compiles for num_grasps at start (about a minute); "
                            "a request for another grasp count runs in batches of num_grasps, without compiling")
-        cfg = dataclasses.replace(cfg, compiled=compiled, optimize=dataclasses.replace(
+        fixtures = declare(self, "fixtures", "", "Known fixtures whose points get no affordance when the AFM runs "
+                           "here: all, none or some of base,holder,stand (empty: the AFM file's)")
+        cfg = dataclasses.replace(cfg, compiled=compiled, fixtures=fixtures or None, optimize=dataclasses.replace(
             cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
         reach = None
         self.arm_state: tuple[JointState, float] | None = None  # the latest arm state and when it arrived

@@ -49,7 +49,7 @@ def generate_launch_description() -> LaunchDescription:
              parameters=[os.path.join(params, "intention.yaml"),
                          {"backend": LaunchConfiguration("intention_backend")}]),
         Node(package="afforddex", executable="affordance", name="affordance", output="screen",
-             parameters=[os.path.join(params, "planner.yaml")]),
+             parameters=[robot, os.path.join(params, "planner.yaml")]),
         Node(package="afforddex", executable="grasp_generation", name="grasp_generation", output="screen",
              parameters=[robot, os.path.join(params, "planner.yaml")]),
         Node(package="afforddex", executable="grasp_dispatch", name="grasp_dispatch", output="screen",

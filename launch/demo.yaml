@@ -14,7 +14,7 @@ nodes:
     parameters: ../params/intention.yaml
   - name: affordance
     executable: affordance
-    parameters: ../params/planner.yaml
+    parameters: [../params/robot.yaml, ../params/planner.yaml]
   - name: grasp_generation
     executable: grasp_generation
     parameters: [../params/robot.yaml, ../params/planner.yaml]

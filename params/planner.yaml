@@ -1,6 +1,6 @@
 # Parameters of the affordance (AFM) and grasp_generation (GFM + optimisation) nodes.
-# Empty checkpoint paths load the shipped LEAP Hand / Open Set A models. base_pose, table_top_z and
-# approach_distance: params/robot.yaml.
+# Empty checkpoint paths load the shipped LEAP Hand / Open Set A models. base_pose, table_top_z (both nodes:
+# the AFM's known fixtures stand on the table) and approach_distance: params/robot.yaml.
 affordance:
   ros__parameters:
     afm_checkpoint: ""
@@ -10,6 +10,7 @@ affordance:
     scene_cloud_topic: /afforddex/scene_cloud
     cloud_wait_s: 5.0  # a request without a cloud waits this long for the first scene cloud
     affordance_topic: /afforddex/affordance
+    fixtures: ""  # known fixtures whose points get no affordance: all, none, base,holder,stand; "": the AFM file's
 grasp_generation:
   ros__parameters:
     afm_checkpoint: ""
@@ -19,6 +20,7 @@ grasp_generation:
     gfm_temperature: -1.0  # the GFM's starting-noise scale; negative: the checkpoint's (the shipped GFM: 0.5)
     num_grasps: 8
     optimize_iterations: 200
+    fixtures: ""  # as the affordance node's, for a map made here (the affordance service down)
     compile: false  # true: torch.compile the GFM and the optimisation (~1 s less a request; ~1 min at start)
     use_table: true
     table_clearance: 0.008  # m the hand's spheres stay above the table top (covers the arm planner's larger hand geoms)

@@ -1,5 +1,5 @@
 # Where the robot and its table stand, for every node that needs it (cloud_fusion, robot_description,
-# grasp_generation, grasp_dispatch, sim_world): the launch files give this file to each node before the
+# affordance, grasp_generation, grasp_dispatch, sim_world): the launch files give this file to each node before the
 # node's own file, so moving the arm is one edit here. A node's own file may still override a value.
 /**:
   ros__parameters:

@@ -138,3 +138,26 @@ def test_setting_only_the_gate_keeps_where_the_weights_and_settings_came_from(tm
     assert gated["calibration"]["chosen_on"] == "three folds" and gated["calibration"]["level"] == 0.4
     retuned = write_calibrated(tmp_path / "gated.pt", InferenceSettings(level=0.3), tmp_path / "retuned.pt")
     assert retuned["calibration"]["chosen_on"] == "" and "fixtures" in retuned
+
+
+def test_a_cell_sets_its_fixtures_in_the_planner_and_plan_names_them(tmp_path):
+    import subprocess
+    import sys
+
+    from afforddex_core.planner import GraspPlanner, PlannerConfig
+
+    points, _, _ = _scene("headphones")
+    no_stand = GraspPlanner(config=PlannerConfig(fixtures="base,holder"))
+    assert not no_stand.fixture_notes(points, None)
+    assert GraspPlanner(config=PlannerConfig(fixtures="none")).afm.support is None
+    with pytest.raises(ValueError, match="unknown fixture"):
+        GraspPlanner(config=PlannerConfig(fixtures="shelf"))
+    np.save(tmp_path / "headphones.npy", points)
+    cli = [sys.executable, "-m", "afforddex_ros.cli", "plan", "--cloud", str(tmp_path / "headphones.npy"),
+           "--command", "lift the headphones by the headband", "--grasps", "2", "--iterations", "20",
+           "--png", str(tmp_path / "plan.png")]
+    shown = subprocess.run(cli, capture_output=True, text=True, timeout=300)
+    assert shown.returncode == 0, shown.stderr[-2000:]
+    assert "looks like a headphone stand" in shown.stdout
+    hidden = subprocess.run(cli + ["--fixtures", "none"], capture_output=True, text=True, timeout=300)
+    assert hidden.returncode == 0 and "headphone stand" not in hidden.stdout

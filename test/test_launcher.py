@@ -132,7 +132,7 @@ def test_cli_reports_a_bad_launch_file(tmp_path: Path):
 
 
 ROBOT_KEYS = ("base_pose", "table_top_z", "approach_distance")  # where the arm and the table stand
-READS_ROBOT = {"sim_world", "cloud_fusion", "grasp_generation", "grasp_dispatch", "robot_description"}
+READS_ROBOT = {"sim_world", "cloud_fusion", "affordance", "grasp_generation", "grasp_dispatch", "robot_description"}
 
 
 def test_robot_placement_has_one_source_given_first_to_every_node_that_reads_it():

@@ -20,7 +20,7 @@ RANGED = {
     "intention": {"mllm.timeout_s"},
     "sim_world": {"rate_hz", "object_mass", "current_limit_ma"},
     "grasp_dispatch": {"rate_hz", "velocity_scale", "tracking_tolerance", "silence_timeout_s", "approach_distance"},
-    "affordance": {"afm_steps", "points", "cloud_wait_s"},
+    "affordance": {"afm_steps", "points", "cloud_wait_s", "table_top_z"},
     "grasp_generation": {"afm_steps", "gfm_steps", "gfm_temperature", "num_grasps", "optimize_iterations", "service_timeout_s",
                          "table_top_z", "table_clearance", "approach_distance", "cloud_wait_s"},
 }

@@ -96,6 +96,23 @@ def test_generate_affordance_service(probe, nodes):
     assert len(pts) == 4096 and np.isfinite(aff).all()
 
 
+def test_the_fixture_a_map_skips_is_named_by_both_services(probe, nodes):
+    """A hammer on its base: the affordance service's reply and PlanGrasp's (the map from that service) both say
+    that the map is 0 on the base."""
+    from afforddex_core.data.scenes.cloud import render_scene
+    from afforddex_core.data.scenes.placement import place
+
+    obj = sample_object("hammer", 3, 0)
+    placement = place(obj, 0)
+    cloud = cloud_msg(render_scene(obj, placement.scene_from_object, placement.support, 0).points)
+    ins = InstructionMsg(category="hammer", intention="hold", part="handle", sentence="hold the hammer by its handle")
+    res = probe.call(GenerateAffordance, AFFORD, GenerateAffordance.Request(instruction=ins, cloud=cloud),
+                     timeout=120, attempts=1)
+    assert res.success and "cylindrical base" in res.message, res.message
+    planned = plan(probe, cloud=cloud, instruction=ins, n=2)
+    assert planned.success and "cylindrical base" in planned.message, planned.message
+
+
 @pytest.mark.parametrize("case", ["empty", "nan", "flat", "wrong_frame", "no_command"])
 def test_bad_inputs_give_a_reason(probe, nodes, case):
     clouds = {"empty": np.zeros((0, 3), np.float32), "nan": np.full((500, 3), np.nan, np.float32),
