@@ -253,7 +253,7 @@ class GraspPlanner:
             return []
         normals = outward_normals(points) if normals is None else normals[0].cpu().numpy()
         return [f"the affordance is 0 on {int(mask.sum())} points of what looks like a {FixtureConfig.name_of(name)} "
-                "(a known fixture: `calibrate-afm --fixtures` chooses them)" for name, mask in gate.found(points, normals)]
+                "(a known fixture; the `fixtures` setting chooses them)" for name, mask in gate.found(points, normals)]
 
     def warm_up(self, num_grasps: int = 0) -> float:
         """Plan once on a catalogue mug; returns the seconds taken. A compiled planner compiles for that grasp
