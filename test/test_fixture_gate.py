@@ -161,3 +161,14 @@ def test_a_cell_sets_its_fixtures_in_the_planner_and_plan_names_them(tmp_path):
     assert "looks like a headphone stand" in shown.stdout
     hidden = subprocess.run(cli + ["--fixtures", "none"], capture_output=True, text=True, timeout=300)
     assert hidden.returncode == 0 and "headphone stand" not in hidden.stdout
+
+
+def test_a_cloud_with_points_far_away_still_shows_its_base():
+    """Stray points tens of metres off (a fused cloud's outliers) neither hide the base nor make the vote grid
+    as large as the cloud: the grid is sparse."""
+    points, normals, shelf = _scene("hammer")
+    rng = np.random.default_rng(0)
+    stray = np.column_stack([rng.uniform(-20, 20, (200, 2)), rng.uniform(0.01, 0.09, 200)]).astype(np.float32)
+    stray_normals = np.tile(np.array([1.0, 0.0, 0.0], np.float32), (200, 1))
+    mask = FixtureGate().cloud_mask(np.concatenate([points, stray]), np.concatenate([normals, stray_normals]))
+    assert (mask[: len(points)] & shelf).sum() > 0.8 * shelf.sum() and not mask[len(points):].any()
