@@ -253,7 +253,8 @@ class GraspGenerationNode(Node):
                 raise PlanningError(f"affordance: {reply.message}")
             else:
                 points, affordance = affordance_from_cloud(reply.affordance)
-                limits += self.planner.fixture_notes(points, None)  # the service's gate, seen the same way
+                # what this node's gate sees there (the service's too, where both nodes have the same fixtures)
+                limits += self.planner.fixture_notes(points, None)
             lap("afm")
             result = PlanResult(instruction, points, affordance, [], watch.timings, limitations=limits)
             return self.planner.grasps_for(result, count, watch, self._arm_start(notes)), notes

@@ -20,7 +20,7 @@ grasp_generation:
     gfm_temperature: -1.0  # the GFM's starting-noise scale; negative: the checkpoint's (the shipped GFM: 0.5)
     num_grasps: 8
     optimize_iterations: 200
-    fixtures: ""  # as the affordance node's, for a map made here (the affordance service down)
+    fixtures: ""  # as the affordance node's: for a map made here, and for the reply's note on what the map skips
     compile: false  # true: torch.compile the GFM and the optimisation (~1 s less a request; ~1 min at start)
     use_table: true
     table_clearance: 0.008  # m the hand's spheres stay above the table top (covers the arm planner's larger hand geoms)
