@@ -105,9 +105,10 @@ def _support_lines(state: dict) -> list[str]:
     """The card's line on the AFM file's gate: an embedded support segmenter (affordance/support.py) or the known
     fixtures (affordance/fixtures/), if it has one."""
     if "fixtures" in state:
+        fixtures = FixtureConfig.from_dict(state["fixtures"])
         return [f"- fixture gate: the map is 0 on the known fixtures found in the cloud by their shapes "
-                f"({FixtureConfig.from_dict(state['fixtures']).words()}; affordance/fixtures/), less the points "
-                f"within {state['fixtures'].get('object_margin', 0.004) * 1e3:g} mm of the rest"]
+                f"({fixtures.words()}; affordance/fixtures/), less the points within "
+                f"{fixtures.object_margin * 1e3:g} mm of the rest"]
     if "support" not in state:
         return []
     sup = state["support"]

@@ -103,12 +103,16 @@ def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int =
 
 
 def write_index(out: Path) -> list[dict]:
+    return write_scene_index(out, lambda name, meta, z: {
+        "scene": name, "object": meta["object"], "category": meta["category"], "groups": len(meta["groups"]),
+        "grasps": int(len(z["hand_pose"])), "sentences": [len(g["sentences"]) for g in meta["groups"]]})
+
+
+def write_scene_index(out: Path, entry: Callable[[str, dict, np.lib.npyio.NpzFile], dict]) -> list[dict]:
+    """out/index.json: `entry(name, meta, npz)` of every scene file in out/scenes, in name order."""
     index = []
     for path in sorted((out / "scenes").glob("*.npz")):
         with np.load(path) as z:
-            meta = json.loads(str(z["meta"]))
-            index.append({"scene": path.stem, "object": meta["object"], "category": meta["category"],
-                          "groups": len(meta["groups"]), "grasps": int(len(z["hand_pose"])),
-                          "sentences": [len(g["sentences"]) for g in meta["groups"]]})
+            index.append(entry(path.stem, json.loads(str(z["meta"])), z))
     atomic_write(out / "index.json", json.dumps(index, indent=0).encode())
     return index

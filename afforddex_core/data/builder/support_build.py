@@ -10,7 +10,6 @@ release, deterministically, resumable.
 from __future__ import annotations
 
 import io
-import json
 from collections.abc import Callable
 from pathlib import Path
 
@@ -19,7 +18,7 @@ import numpy as np
 from afforddex_core.data.builder.plan import BuildError
 from afforddex_core.data.builder.pool import results
 from afforddex_core.data.builder.progress import SceneProgress, failed_scenes
-from afforddex_core.data.builder.rebuild import object_from_record, record_name
+from afforddex_core.data.builder.rebuild import object_from_record, record_name, write_scene_index
 from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
 from afforddex_core.data.objects import ObjectError, get_category
 from afforddex_core.data.scenes.placement import UnstableObject
@@ -85,10 +84,5 @@ def _support(o: dict) -> str | None:
 
 
 def write_support_index(out: Path) -> list[dict]:
-    index = []
-    for path in sorted((out / "scenes").glob("*.npz")):
-        with np.load(path) as z:
-            meta = json.loads(str(z["meta"]))
-        index.append({"scene": path.stem, **{k: meta[k] for k in ("kind", "object", "category", "support")}})
-    atomic_write(out / "index.json", json.dumps(index, indent=0).encode())
-    return index
+    return write_scene_index(out, lambda name, meta, _: {
+        "scene": name, **{k: meta[k] for k in ("kind", "object", "category", "support")}})
