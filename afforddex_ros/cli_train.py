@@ -30,7 +30,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
          objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
          mask_category: bool = False, keep_epochs: bool = False, augment: bool = False,
          average_last: float = 0.0, estimated_normals: bool = False, dropout: float = 0.0,
-         support_scenes: Path | None = None) -> None:
+         support_scenes: Path | None = None, crop_fixtures: bool = False) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -53,7 +53,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           use_affordance=use_affordance, target=target, objective=objective,
                           penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
                           keep_epochs=keep_epochs, augment=augment, average_last=average_last,
-                          estimated_normals=estimated_normals, dropout=dropout,
+                          estimated_normals=estimated_normals, dropout=dropout, crop_fixtures=crop_fixtures,
                           support_scenes=str(support_scenes) if support_scenes else "")
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
@@ -115,6 +115,8 @@ def train(
                                        "OUT/model_unaveraged.pt)"),
     dropout: float = typer.Option(0.0, help="AFM only: dropout on its scene features and in its Perceiver while "
                                   "training, in [0, 1) (0: the paper's network; a trial, docs/models.md)"),
+    crop_fixtures: bool = typer.Option(False, help="AFM only: train on the points the known-fixture gate keeps "
+                                       "(the object without its base, holder or stand; a trial, docs/models.md)"),
     support_scenes: Path = typer.Option(None, help="support only: the extra scenes of `afforddex data "
                                         "support-scenes` (the training objects' swapped scenes and any shelf-alone "
                                         "scenes join the training set)"),
@@ -132,7 +134,7 @@ def train(
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
          objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
          keep_epochs=keep_epochs, augment=augment, average_last=average_last, estimated_normals=estimated_normals,
-         dropout=dropout, support_scenes=support_scenes)
+         dropout=dropout, support_scenes=support_scenes, crop_fixtures=crop_fixtures)
 
 
 def ensemble_afm(

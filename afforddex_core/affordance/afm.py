@@ -47,6 +47,8 @@ class AFMConfig:
     pointnet: PointNet2Config = field(default_factory=PointNet2Config)
     normals: bool = False  # the cloud's normals as PointNet++ point features
     mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)
+    # trained on the points the known-fixture gate keeps (training/fixture_crop.py): predict reads only those
+    crop_fixtures: bool = False
     # predict(): the averaged map's calibration (calibration.py), chosen by `afforddex tune-afm`; the defaults
     # leave it unchanged
     calibration_level: float = 0.5

@@ -28,6 +28,8 @@ def write_card(run: Path, command: str) -> Path:
         kind += " (the cloud's normals as point features)"
     if cfg.get("estimated_normals"):
         kind += " (trained on normals estimated from each cloud, as the planner estimates them)"
+    if cfg.get("crop_fixtures"):
+        kind += " (trained on the clouds without the known fixtures the gate finds)"
     if cfg.get("mask_category"):
         kind += " (the category named 'the object' in its sentences)"
     if cfg.get("augment"):

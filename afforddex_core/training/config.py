@@ -34,6 +34,7 @@ class TrainConfig:
     normals: bool = False  # AFM only: the cloud's normals as PointNet++ point features
     estimated_normals: bool = False  # AFM with normals: trained on normals estimated from each cloud, as predicted
     mask_category: bool = False  # AFM only: sentences with the category named "the object"
+    crop_fixtures: bool = False  # AFM only: trained on the points the known-fixture gate keeps (fixture_crop.py)
     augment: bool = False  # AFM only: training clouds turned and stretched at random (shape_augment.py)
     dropout: float = 0.0  # AFM only: dropout on its scene features and in its Perceiver while training (AFMConfig)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
@@ -61,8 +62,9 @@ class TrainConfig:
         if self.model != "gfm" and (self.objective != "flow" or self.penetration_loss or not self.use_affordance):
             raise ValueError("objective, penetration_loss and use_affordance are GFM options")
         if self.model != "afm" and (self.normals or self.mask_category or self.augment or self.estimated_normals
-                                    or self.dropout):
-            raise ValueError("normals, estimated_normals, mask_category, augment and dropout are AFM options")
+                                    or self.dropout or self.crop_fixtures):
+            raise ValueError("normals, estimated_normals, mask_category, augment, dropout and crop_fixtures are AFM "
+                             "options")
         if not 0.0 <= self.dropout < 1.0:
             raise ValueError(f"dropout must lie in [0, 1), got {self.dropout}")
         if self.estimated_normals and not self.normals:

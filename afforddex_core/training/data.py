@@ -20,6 +20,7 @@ from torch.utils.data import Dataset
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.data.datasets import direction_one_hot, load_scene
 from afforddex_core.data.splits import Split, make_split
+from afforddex_core.training.fixture_crop import FixtureCrop
 from afforddex_core.training.scene_normals import EstimatedNormals
 from afforddex_core.training.shape_augment import ShapeAugment
 
@@ -100,13 +101,15 @@ class _Scenes(Dataset):
 class AffordanceItems(_Scenes):
     """AFM items; `augment` (training only) turns and stretches each item's cloud (shape_augment.py); with
     `estimated_normals` each item's normals are those estimated on its scene's whole cloud, as the planner
-    estimates them (scene_normals.py), instead of the dataset's mesh normals."""
+    estimates them (scene_normals.py), instead of the dataset's mesh normals; with `crop_fixtures` each item's
+    points are drawn from those the known-fixture gate keeps (fixture_crop.py)."""
 
     def __init__(self, *args, augment: ShapeAugment | None = None, estimated_normals: bool = False,
-                 **kwargs) -> None:
+                 crop_fixtures: bool = False, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.augment = augment
         self.estimated = EstimatedNormals() if estimated_normals else None
+        self.crop = FixtureCrop(normals=self.estimated) if crop_fixtures else None
 
     def _items(self, scene: dict) -> list[tuple]:
         return [(scene["scene"], g, k) for g, n in enumerate(scene["sentences"]) for k in range(n)]
@@ -114,9 +117,12 @@ class AffordanceItems(_Scenes):
     def __getitem__(self, i: int) -> dict:
         name, g, k = self.items[i]
         z = self._scene(name)
-        n = len(z["points"])
+        pool = None if self.crop is None else self.crop(name, z["points"])
+        n = len(z["points"]) if pool is None else len(pool)
         rng = self._rng(i)
         pick = rng.choice(n, size=self.points, replace=n < self.points)
+        if pool is not None:
+            pick = pool[pick]
         group = z["meta"]["groups"][g]
         members = np.flatnonzero(z["grasp_group"] == g)
         grasp = int(rng.choice(members)) if self.target == "contact" and len(members) else None
