@@ -172,3 +172,36 @@ def test_a_cloud_with_points_far_away_still_shows_its_base():
     stray_normals = np.tile(np.array([1.0, 0.0, 0.0], np.float32), (200, 1))
     mask = FixtureGate().cloud_mask(np.concatenate([points, stray]), np.concatenate([normals, stray_normals]))
     assert (mask[: len(points)] & shelf).sum() > 0.8 * shelf.sum() and not mask[len(points):].any()
+
+
+def test_an_afm_trained_on_cropped_clouds_reads_only_the_points_its_gate_keeps():
+    from dataclasses import replace
+
+    from test_afm_ensemble import SMALL
+
+    from afforddex_core.affordance.afm import AffordanceFlow
+
+    torch.manual_seed(0)
+    cropped = AffordanceFlow(replace(SMALL, crop_fixtures=True, smoothing_neighbours=8, calibration_level=0.4)).eval()
+    whole = AffordanceFlow(replace(cropped.cfg, crop_fixtures=False)).eval()
+    whole.load_state_dict(cropped.state_dict())
+    points, normals, _ = _scene("hammer")
+    pts, nrm = torch.from_numpy(points)[None], torch.from_numpy(normals)[None]
+    text, direction = torch.randn(1, 8), torch.eye(6)[None, 0]
+    gate = FixtureGate()
+    mask = gate.support_mask(pts, nrm)[0]
+    assert mask.sum() > 500
+    cropped.support = gate
+    got = cropped.predict(pts, text, direction, generator=torch.Generator().manual_seed(3), normals=nrm)[0]
+    want = whole.predict(pts[:, ~mask], text, direction, generator=torch.Generator().manual_seed(3),
+                         normals=nrm[:, ~mask])[0]  # the kept points alone, calibrated among themselves
+    assert torch.all(got[mask] == 0.0) and torch.equal(got[~mask], want)
+    whole.support = gate  # the same weights not trained so read the whole cloud, then gate
+    read_whole = whole.predict(pts, text, direction, generator=torch.Generator().manual_seed(3), normals=nrm)[0]
+    assert torch.all(read_whole[mask] == 0.0) and not torch.equal(read_whole[~mask], want)
+    # two clouds with different fixtures' points in one batch: each row reads its own kept points
+    order = torch.randperm(pts.shape[1], generator=torch.Generator().manual_seed(1))
+    both, both_n = torch.cat([pts, pts[:, order]]), torch.cat([nrm, nrm[:, order]])
+    rows = cropped.predict(both, text.repeat(2, 1), direction.repeat(2, 1), normals=both_n)
+    assert torch.all(rows[0, mask] == 0.0) and torch.all(rows[1, mask[order]] == 0.0)
+    assert (rows[:, ~mask] > 0).any() and torch.isfinite(rows).all()

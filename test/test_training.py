@@ -437,3 +437,35 @@ def test_afm_items_can_take_the_normals_the_planner_estimates_and_a_run_keeps_it
     assert meta["train_config"]["estimated_normals"] is True
     with pytest.raises(ValueError, match="estimated-normals"):  # a resume that would switch the normals' kind
         train(dataclasses.replace(cfg, epochs=2, estimated_normals=False), resume=True, log=lambda _: None)
+
+
+def test_afm_items_of_a_crop_run_hold_no_known_fixture_point_and_a_run_keeps_its_choice(tiny, tmp_path):
+    from afforddex_core.affordance.fixtures import FixtureGate
+    from afforddex_core.geometry.normals import outward_normals
+    from afforddex_core.training.data import AffordanceItems, target_map
+
+    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
+    whole = AffordanceItems(tiny, objects, 64)
+    cropped = AffordanceItems(tiny, objects, 64, crop_fixtures=True)
+    assert len(whole) == len(cropped)
+    gated_scenes = 0
+    for i in range(len(cropped)):
+        name, g, _ = cropped.items[i]
+        z = load_scene(str(tiny / "scenes" / f"{name}.npz"))
+        gated = FixtureGate().cloud_mask(z["points"], outward_normals(z["points"]))
+        gated_scenes += bool(gated.any())
+        item = cropped[i]
+        at = {tuple(p): k for k, p in enumerate(z["points"].tolist())}
+        pick = np.array([at[tuple(p)] for p in item["points"].tolist()])
+        assert not gated[pick].any()  # every point drawn is off the fixtures
+        assert torch.equal(item["affordance"], torch.from_numpy(target_map(z, "affordance", g, None)[pick]))
+    assert gated_scenes > 0, "the tiny knife stands on a fixture: some scene should show it"
+    with pytest.raises(ValueError, match="AFM options"):
+        TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), crop_fixtures=True)
+    cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "crop"), split="close_set", epochs=1, batch=8,
+                      points=256, val_items=0, crop_fixtures=True)
+    train(cfg, log=lambda _: None)
+    afm, meta = load_model(tmp_path / "crop" / "model.pt")
+    assert meta["train_config"]["crop_fixtures"] is True and afm.cfg.crop_fixtures
+    with pytest.raises(ValueError, match="crop-fixtures"):  # a resume that would switch what the AFM reads
+        train(dataclasses.replace(cfg, epochs=2, crop_fixtures=False), resume=True, log=lambda _: None)

@@ -51,15 +51,38 @@ def predict_on_subsets(flows: Sequence[SubsetSampler], points: torch.Tensor, tex
                        calibrated: bool = True, support: SupportMasker | None = None) -> torch.Tensor:
     """(B, N) affordance: the mean over `flows` of their maps on random subsets (see the module doc). The
     first flow's config gives the subset size and count and the calibration (skipped if not `calibrated`), and
-    a calibrated map is set to 0 where `support` (a support segmenter, support.py) sees support. A cloud of at
-    most that size is sampled whole by every flow."""
+    a calibrated map is set to 0 where `support` (a support segmenter, support.py) sees support; a flow trained
+    on the clouds its gate leaves (crop_fixtures) reads only the points off it. A cloud of at most that size is
+    sampled whole by every flow."""
     if not flows:
         raise ValueError("predict_on_subsets needs at least one AFM")
+    if support is not None and getattr(flows[0].cfg, "crop_fixtures", False):
+        return _on_kept_points(flows, points, text, direction, steps, generator, temperature, normals, calibrated,
+                               support.support_mask(points, normals))
     raw = _averaged(flows, points, text, direction, steps, generator, temperature, normals)
     if not calibrated:
         return raw
     maps = calibrate(raw, points, flows[0].cfg.calibration)
     return maps if support is None else maps.masked_fill(support.support_mask(points, normals), 0.0)
+
+
+def _on_kept_points(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.Tensor,
+                    direction: torch.Tensor, steps: int | None, generator: torch.Generator | None,
+                    temperature: float | None, normals: torch.Tensor | None, calibrated: bool,
+                    gated: torch.Tensor) -> torch.Tensor:
+    """An AFM trained on the clouds its gate leaves (AFMConfig.crop_fixtures) reads only the points off the gate's
+    support, `gated` (B, N): its map there, calibrated among those points, and 0 on the rest. Rows sharing one
+    mask (one cloud under several instructions) go in one batch."""
+    out = torch.zeros(points.shape[:2], device=points.device, dtype=points.dtype)
+    rows = [torch.arange(len(points), device=points.device)] if bool((gated == gated[:1]).all()) else \
+        [torch.tensor([b], device=points.device) for b in range(len(points))]
+    for r in rows:
+        keep = (~gated[r[0]]).nonzero()[:, 0]
+        kept = points[r][:, keep]
+        kept_normals = None if normals is None else normals[r][:, keep]
+        raw = _averaged(flows, kept, text[r], direction[r], steps, generator, temperature, kept_normals)
+        out[r[:, None], keep[None]] = calibrate(raw, kept, flows[0].cfg.calibration) if calibrated else raw
+    return out
 
 
 def _averaged(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.Tensor, direction: torch.Tensor,
