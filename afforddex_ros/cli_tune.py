@@ -101,19 +101,22 @@ def calibrate_afm(
     fixtures: str = typer.Option(None, help="set the map to 0 on the known fixtures found in the cloud by their "
                                  "shapes: all, none, or some of base,holder,stand (the dataset's cylindrical base, pen "
                                  "holder and headphone stand; default: keep the source's)"),
+    chosen_on: str = typer.Option("", help="what settings given by hand were chosen on, for the card (with "
+                                  "--from-tuning: said after the tuning)"),
 ) -> None:
     """Write an AFM checkpoint with other inference settings; every --afm (plan, eval, the nodes) takes it."""
     from afforddex_core.training.calibrated_file import InferenceSettings, recorded_calibration, write_calibrated
     from afforddex_core.training.cards import write_calibrated_card
 
     try:
-        chosen_on, best, tuning_sampler = "", {}, None
+        best, tuning_sampler = {}, None
         if from_tuning is not None:
             tuning = json.loads(from_tuning.read_text())
             tuning_sampler = tuning.get("mean_map")
             best = tuning["best"]
-            chosen_on = (f"`{from_tuning}`: Point IoU {best['point_iou']:.4f} on `{tuning['split']}` "
-                         f"{tuning['objects']} objects ({tuning['maps']} maps) with `{tuning['afm']}`")
+            chosen_on = "; ".join(filter(None, [
+                f"`{from_tuning}`: Point IoU {best['point_iou']:.4f} on `{tuning['split']}` {tuning['objects']} "
+                f"objects ({tuning['maps']} maps) with `{tuning['afm']}`", chosen_on]))
         settings = InferenceSettings(temperature if temperature is not None else best.get("temperature"),
                                      level if level is not None else best.get("level"),
                                      neighbours if neighbours is not None else best.get("neighbours"), chosen_on,

@@ -101,6 +101,10 @@ def test_the_cli_writes_a_calibrated_afm_and_refuses_other_models(tmp_path):
     assert (cfg.temperature, cfg.smoothing_neighbours, cfg.calibration_level) == (0.25, 4, 0.45)
     card = (tmp_path / "c.md").read_text()
     assert "open_set_a_dev" in card and "raw level 0.45 -> 0.5" in card
+    res = CliRunner().invoke(app, ["calibrate-afm", str(src), "--level", "0.3", "--chosen-on", "three folds",
+                                   "--out", str(tmp_path / "h.pt")])  # settings given by hand, said where from
+    assert res.exit_code == 0, res.output
+    assert "settings chosen on: three folds" in (tmp_path / "h.md").read_text()
     gfm = {**checkpoint.load(src), "kind": "gfm"}
     checkpoint.save_atomic(gfm, tmp_path / "g.pt")
     res = CliRunner().invoke(app, ["calibrate-afm", str(tmp_path / "g.pt"), "--level", "0.4", "--out",

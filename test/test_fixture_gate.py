@@ -205,3 +205,18 @@ def test_an_afm_trained_on_cropped_clouds_reads_only_the_points_its_gate_keeps()
     rows = cropped.predict(both, text.repeat(2, 1), direction.repeat(2, 1), normals=both_n)
     assert torch.all(rows[0, mask] == 0.0) and torch.all(rows[1, mask[order]] == 0.0)
     assert (rows[:, ~mask] > 0).any() and torch.isfinite(rows).all()
+
+
+def test_the_card_of_a_crop_trained_afm_says_what_it_reads(tmp_path):
+    from dataclasses import replace
+
+    from test_afm_ensemble import SMALL
+
+    from afforddex_core.affordance.afm import AffordanceFlow
+    from afforddex_core.training.cards import write_calibrated_card
+
+    src = _save(AffordanceFlow(replace(SMALL, crop_fixtures=True)), tmp_path / "afm.pt", 0)
+    gated = write_calibrated(src, InferenceSettings(fixtures="all"), tmp_path / "gated.pt")
+    assert "reads only the points the gate keeps" in write_calibrated_card(tmp_path / "gated.pt", gated, "c").read_text()
+    bare = write_calibrated(src, InferenceSettings(level=0.4), tmp_path / "bare.pt")
+    assert "it reads the whole cloud" in write_calibrated_card(tmp_path / "bare.pt", bare, "c").read_text()

@@ -106,11 +106,16 @@ def write_calibrated_card(out: Path, state: dict, command: str) -> Path:
 def _support_lines(state: dict) -> list[str]:
     """The card's line on the AFM file's gate: an embedded support segmenter (affordance/support.py) or the known
     fixtures (affordance/fixtures/), if it has one."""
+    cropped = state.get("model_config", {}).get("crop_fixtures", False)
     if "fixtures" in state:
         fixtures = FixtureConfig.from_dict(state["fixtures"])
         return [f"- fixture gate: the map is 0 on the known fixtures found in the cloud by their shapes "
                 f"({fixtures.words()}; affordance/fixtures/), less the points within "
-                f"{fixtures.object_margin * 1e3:g} mm of the rest"]
+                f"{fixtures.object_margin * 1e3:g} mm of the rest"
+                + ("; trained on clouds without them, the AFM reads only the points the gate keeps" if cropped else "")]
+    if cropped:
+        return ["- trained on clouds without their known fixtures, but this file has no fixture gate "
+                "(`calibrate-afm --fixtures all` gives it one): it reads the whole cloud"]
     if "support" not in state:
         return []
     sup = state["support"]
