@@ -81,6 +81,9 @@ class PlannerConfig:
     seed: int = 0
     # the AFM's known-fixture gate for this cell: "all", "none" or some of "base,holder,stand"; None: the AFM file's
     fixtures: str | None = None
+    # m: z of the table top the fixtures stand on (the gate's heights); None: the optimisation's table_z, 0 when the
+    # table term is off
+    table_top_z: float | None = None
     optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
     # torch.compile the GFM's velocity network and the optimisation's steps: on 2 CPU cores a call takes about
     # 1 s less, after a first call that compiles for about a minute. The graphs are compiled for the first
@@ -158,7 +161,8 @@ class GraspPlanner:
             elif isinstance(self.afm.support, FixtureGate):
                 self.afm.support = None
         if isinstance(self.afm.support, FixtureGate):  # the fixtures stand on the planner's table
-            self.afm.support = self.afm.support.on_table(self.config.optimize.table_z or 0.0)
+            top = self.config.table_top_z if self.config.table_top_z is not None else self.config.optimize.table_z
+            self.afm.support = self.afm.support.on_table(top or 0.0)
 
     # ----- the stages -----
     def prepare_cloud(self, cloud: np.ndarray) -> tuple[np.ndarray, list[str]]:

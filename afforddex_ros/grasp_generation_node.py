@@ -89,7 +89,8 @@ class GraspGenerationNode(Node):
                            "a request for another grasp count runs in batches of num_grasps, without compiling")
         fixtures = declare(self, "fixtures", "", "Known fixtures whose points get no affordance when the AFM runs "
                            "here: all, none or some of base,holder,stand (empty: the AFM file's)")
-        cfg = dataclasses.replace(cfg, compiled=compiled, fixtures=fixtures or None, optimize=dataclasses.replace(
+        cfg = dataclasses.replace(cfg, compiled=compiled, fixtures=fixtures or None, table_top_z=table_z,
+                                  optimize=dataclasses.replace(
             cfg.optimize, iterations=iterations, table_z=table_z if use_table else None, table_margin=clearance))
         reach = None
         self.arm_state: tuple[JointState, float] | None = None  # the latest arm state and when it arrived

@@ -130,6 +130,21 @@ def test_the_shipped_planner_gates_the_base_and_says_so_on_its_own_table_height(
     assert any("cylindrical base" in n for n in planner.fixture_notes(raised, None))
 
 
+def test_the_gate_stands_on_the_cell_table_with_the_table_term_off():
+    import dataclasses
+
+    from afforddex_core.planner import GraspPlanner, PlannerConfig
+
+    no_term = dataclasses.replace(PlannerConfig().optimize, table_z=None)
+    assert GraspPlanner(config=PlannerConfig(optimize=no_term)).afm.support.table_z == 0.0
+    cell = GraspPlanner(config=PlannerConfig(table_top_z=0.7, optimize=no_term))
+    assert cell.afm.support.table_z == 0.7
+    points, _, _ = _scene("hammer")
+    assert any("cylindrical base" in n for n in cell.fixture_notes(points + np.float32([0, 0, 0.7]), None))
+    termed = dataclasses.replace(no_term, table_z=0.3)  # without table_top_z: the optimisation's table
+    assert GraspPlanner(config=PlannerConfig(optimize=termed)).afm.support.table_z == 0.3
+
+
 def test_setting_only_the_gate_keeps_where_the_weights_and_settings_came_from(tmp_path):
     afm_path = _save(_constant_flow(0.5), tmp_path / "afm.pt", 0)
     tuned = write_calibrated(afm_path, InferenceSettings(level=0.4, chosen_on="three folds"), tmp_path / "tuned.pt")
