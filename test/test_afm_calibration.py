@@ -161,3 +161,27 @@ def test_calibrate_gfm_sets_the_sampling_temperature_and_keeps_the_weights(tmp_p
     afm = CliRunner().invoke(app, ["calibrate-gfm", str(shipped_dir() / "afm.pt"), "--temperature", "0.5",
                                    "--out", str(tmp_path / "x.pt")])
     assert afm.exit_code == 2 and "calibrate-gfm takes a GFM" in afm.output and not (tmp_path / "x.pt").exists()
+
+
+def test_the_grid_scores_a_crop_trained_afm_as_it_predicts_calibrated_among_its_kept_points():
+    from test_fixture_gate import _scene
+
+    from afforddex_core.affordance.fixtures import FixtureGate
+
+    torch.manual_seed(0)
+    afm = AffordanceFlow(dataclasses.replace(SMALL, crop_fixtures=True)).eval()
+    afm.support = FixtureGate()
+    points, normals, _ = _scene("hammer")
+    pts, nrm = torch.from_numpy(points)[None], torch.from_numpy(normals)[None]
+    text, direction = torch.randn(1, 8), torch.eye(6)[None, 0]
+    gated = afm.support.support_mask(pts, nrm)[0]
+    raw = afm.predict(pts, text, direction, generator=torch.Generator().manual_seed(4), normals=nrm, calibrated=False)
+    truth = (torch.rand(1, len(points), generator=torch.Generator().manual_seed(5)) > 0.6).float()
+    scene = SceneMaps(points, raw, truth, gated, cropped=True)
+    grid = score_grid([scene], (0.45, 0.5), (0, 8))
+    for (k, lv), iou in grid.items():
+        afm.cfg = dataclasses.replace(afm.cfg, calibration_level=lv, smoothing_neighbours=k)
+        cal = afm.predict(pts, text, direction, generator=torch.Generator().manual_seed(4), normals=nrm)
+        assert iou == pytest.approx(float(point_iou(cal, truth).mean()))
+    whole = score_grid([dataclasses.replace(scene, cropped=False)], (0.45,), (8,))  # smoothed across the gate
+    assert whole[(8, 0.45)] != grid[(8, 0.45)]

@@ -51,6 +51,7 @@ class SceneMaps:
     raw: torch.Tensor  # (G, N) uncalibrated AFM maps, one per group
     truth: torch.Tensor  # (G, N) ground-truth affordance
     support: torch.Tensor | None = None  # (N,) True where the AFM's support segmenter gates the map to 0
+    cropped: bool = False  # the AFM reads only the points off `support` (crop_fixtures): calibrated among those
 
 
 @dataclass(frozen=True)
@@ -101,7 +102,8 @@ def raw_maps(afm: torch.nn.Module, inputs: Sequence[SceneInputs], temperature: f
     for s in tqdm(inputs, desc=f"maps at temperature {temperature:g}"):
         maps = [afm.predict(s.points, feats, direction, steps, gen, temperature, s.normals, calibrated=False)[0]
                 for feats, direction in zip(s.text, s.direction, strict=True)]
-        out.append(SceneMaps(s.points[0].numpy(), torch.stack(maps), s.truth, s.support))
+        cropped = bool(getattr(afm.cfg, "crop_fixtures", False)) and s.support is not None
+        out.append(SceneMaps(s.points[0].numpy(), torch.stack(maps), s.truth, s.support, cropped))
     return out
 
 
@@ -113,10 +115,24 @@ def marked(scene: SceneMaps, hits: torch.Tensor) -> torch.Tensor:
 def smoothings(scene: SceneMaps, neighbours: Sequence[int]) -> Iterator[tuple[int, torch.Tensor]]:
     """(k, the scene's raw maps averaged over each point's k nearest points) for each k (0 or 1: unsmoothed),
     from one k-d tree query, as calibration.smooth computes them."""
+    keep = kept_points(scene)
     widest = max(neighbours)
-    near = cKDTree(scene.points).query(scene.points, k=min(widest, len(scene.points)))[1] if widest > 1 else None
+    near = None if widest <= 1 else \
+        keep[cKDTree(scene.points[keep]).query(scene.points[keep], k=min(widest, len(keep)))[1]]
     for k in neighbours:
-        yield k, scene.raw if k <= 1 else scene.raw[:, torch.from_numpy(near[:, :k])].mean(dim=-1)
+        if k <= 1:
+            yield k, scene.raw
+            continue
+        smoothed = scene.raw.clone()
+        smoothed[:, keep] = scene.raw[:, torch.from_numpy(near[:, :k])].mean(dim=-1)
+        yield k, smoothed
+
+
+def kept_points(scene: SceneMaps) -> np.ndarray:
+    """The points a map is calibrated among: a cropped AFM's (crop_fixtures) off its gate, else all."""
+    if scene.cropped and scene.support is not None:
+        return np.flatnonzero(~scene.support.numpy())
+    return np.arange(len(scene.points))
 
 
 def score_grid(scenes: Sequence[SceneMaps], levels: Sequence[float], neighbours: Sequence[int]) -> dict[tuple[int, float], float]:
@@ -134,7 +150,8 @@ def score_otsu(scenes: Sequence[SceneMaps], neighbours: Sequence[int], fallback:
     ious: dict[int, list[float]] = {k: [] for k in neighbours}
     for s in scenes:
         for k, maps in smoothings(s, neighbours):
-            ious[k] += point_iou(marked(s, maps >= otsu_levels(maps, fallback)), s.truth, IOU_THRESHOLD).tolist()
+            levels = otsu_levels(maps[:, kept_points(s)], fallback)
+            ious[k] += point_iou(marked(s, maps >= levels), s.truth, IOU_THRESHOLD).tolist()
     return {k: float(np.mean(v)) for k, v in ious.items()}
 
 
