@@ -289,7 +289,7 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    with pytest.raises(ValueError, match="mask_category, augment and dropout are AFM options"):
+    with pytest.raises(ValueError, match="mask_category, augment, dropout and crop_fixtures are AFM options"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
 
 
