@@ -102,7 +102,7 @@ def raw_maps(afm: torch.nn.Module, inputs: Sequence[SceneInputs], temperature: f
     for s in tqdm(inputs, desc=f"maps at temperature {temperature:g}"):
         maps = [afm.predict(s.points, feats, direction, steps, gen, temperature, s.normals, calibrated=False)[0]
                 for feats, direction in zip(s.text, s.direction, strict=True)]
-        cropped = bool(getattr(afm.cfg, "crop_fixtures", False)) and s.support is not None
+        cropped = afm.cfg.crop_fixtures and s.support is not None
         out.append(SceneMaps(s.points[0].numpy(), torch.stack(maps), s.truth, s.support, cropped))
     return out
 
@@ -149,8 +149,9 @@ def score_otsu(scenes: Sequence[SceneMaps], neighbours: Sequence[int], fallback:
     """Mean Point IoU over all maps of each smoothing with each map's own Otsu level."""
     ious: dict[int, list[float]] = {k: [] for k in neighbours}
     for s in scenes:
+        keep = kept_points(s)
         for k, maps in smoothings(s, neighbours):
-            levels = otsu_levels(maps[:, kept_points(s)], fallback)
+            levels = otsu_levels(maps[:, keep], fallback)
             ious[k] += point_iou(marked(s, maps >= levels), s.truth, IOU_THRESHOLD).tolist()
     return {k: float(np.mean(v)) for k, v in ious.items()}
 
