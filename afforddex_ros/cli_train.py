@@ -30,7 +30,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
          objective: str = "flow", penetration_loss: float = 0.0, normals: bool = False,
          mask_category: bool = False, keep_epochs: bool = False, augment: bool = False,
          average_last: float = 0.0, estimated_normals: bool = False, dropout: float = 0.0,
-         support_scenes: Path | None = None, crop_fixtures: bool = False) -> None:
+         support_scenes: Path | None = None, crop_fixtures: bool = False, fixture_flags: bool = False) -> None:
     from afforddex_core.training.config import TrainConfig, defaults_for
 
     d = defaults_for(model)
@@ -54,7 +54,7 @@ def _run(model: str, data: Path, out: Path, split: str, epochs: int, batch: int,
                           penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
                           keep_epochs=keep_epochs, augment=augment, average_last=average_last,
                           estimated_normals=estimated_normals, dropout=dropout, crop_fixtures=crop_fixtures,
-                          support_scenes=str(support_scenes) if support_scenes else "")
+                          fixture_flags=fixture_flags, support_scenes=str(support_scenes) if support_scenes else "")
     except (ValueError, FileNotFoundError) as e:
         typer.echo(f"error: {e}", err=True)
         raise typer.Exit(2) from e
@@ -117,6 +117,9 @@ def train(
                                   "training, in [0, 1) (0: the paper's network; a trial, docs/models.md)"),
     crop_fixtures: bool = typer.Option(False, help="AFM only: train on the points the known-fixture gate keeps "
                                        "(the object without its base, holder or stand; a trial, docs/models.md)"),
+    fixture_flags: bool = typer.Option(False, help="AFM with --normals: the known-fixture gate's flag (1 on a base, "
+                                       "holder or stand point) as a point feature after the normals (a trial, "
+                                       "docs/models.md)"),
     support_scenes: Path = typer.Option(None, help="support only: the extra scenes of `afforddex data "
                                         "support-scenes` (the training objects' swapped scenes and any shelf-alone "
                                         "scenes join the training set)"),
@@ -134,7 +137,7 @@ def train(
          workers, limit, device, resume, nproc, threads, use_affordance=not language_only, target=target,
          objective=objective, penetration_loss=penetration_loss, normals=normals, mask_category=mask_category,
          keep_epochs=keep_epochs, augment=augment, average_last=average_last, estimated_normals=estimated_normals,
-         dropout=dropout, support_scenes=support_scenes, crop_fixtures=crop_fixtures)
+         dropout=dropout, support_scenes=support_scenes, crop_fixtures=crop_fixtures, fixture_flags=fixture_flags)
 
 
 def ensemble_afm(

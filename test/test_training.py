@@ -289,7 +289,7 @@ def test_baseline_variants_train_load_and_sample(tiny, tmp_path):
         TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), objective="ddpm")
     with pytest.raises(ValueError, match="target must be"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), target="mask")
-    with pytest.raises(ValueError, match="mask_category, augment, dropout and crop_fixtures are AFM options"):
+    with pytest.raises(ValueError, match="mask_category, augment, dropout, crop_fixtures and fixture_flags are AFM options"):
         TrainConfig(model="gfm", data=str(tiny), out=str(tmp_path / "x"), normals=True)
 
 
@@ -469,3 +469,64 @@ def test_afm_items_of_a_crop_run_hold_no_known_fixture_point_and_a_run_keeps_its
     assert meta["train_config"]["crop_fixtures"] is True and afm.cfg.crop_fixtures
     with pytest.raises(ValueError, match="crop-fixtures"):  # a resume that would switch what the AFM reads
         train(dataclasses.replace(cfg, epochs=2, crop_fixtures=False), resume=True, log=lambda _: None)
+
+
+def test_afm_items_of_a_flag_run_carry_the_gate_flag_and_the_model_reads_it_at_inference(tiny, tmp_path):
+    from afforddex_core.affordance.fixtures import FixtureGate
+    from afforddex_core.geometry.normals import outward_normals
+    from afforddex_core.training.data import AffordanceItems
+
+    objects = {s["object"] for s in json.loads((tiny / "index.json").read_text())}
+    plain = AffordanceItems(tiny, objects, 64)
+    flagged = AffordanceItems(tiny, objects, 64, fixture_flags=True)
+    flagged_points = 0
+    for i in range(len(flagged)):
+        name, _, _ = flagged.items[i]
+        z = load_scene(str(tiny / "scenes" / f"{name}.npz"))
+        gated = FixtureGate().cloud_mask(z["points"], outward_normals(z["points"]))
+        a, b = plain[i], flagged[i]
+        assert torch.equal(a["points"], b["points"]) and b["normals"].shape == (64, 4)
+        assert torch.equal(b["normals"][:, :3], a["normals"])  # the mesh normals, then the flag
+        at = {tuple(p): k for k, p in enumerate(z["points"].tolist())}
+        pick = np.array([at[tuple(p)] for p in b["points"].tolist()])
+        assert torch.equal(b["normals"][:, 3], torch.from_numpy(gated[pick].astype(np.float32)))
+        flagged_points += int(b["normals"][:, 3].sum())
+    assert flagged_points > 0, "the tiny knife stands on a fixture: some items should flag its points"
+    with pytest.raises(ValueError, match="normals"):  # the flag follows the normals
+        TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), fixture_flags=True)
+    with pytest.raises(ValueError, match="do not go together"):
+        TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "x"), normals=True, fixture_flags=True,
+                    crop_fixtures=True)
+    cfg = TrainConfig(model="afm", data=str(tiny), out=str(tmp_path / "flags"), split="close_set", epochs=1, batch=8,
+                      points=256, val_items=8, normals=True, fixture_flags=True)
+    train(cfg, log=lambda _: None)
+    afm, meta = load_model(tmp_path / "flags" / "model.pt")
+    assert meta["train_config"]["fixture_flags"] is True and afm.cfg.fixture_flags
+    from afforddex_core.training.cards import write_card
+
+    card = write_card(tmp_path / "flags", "afforddex train afm --normals --fixture-flags").read_text()
+    assert "gate's flag as a point feature" in card
+    from typer.testing import CliRunner
+
+    from afforddex_ros.cli import app
+
+    cli = CliRunner()
+    for fixtures, line in (("none", "not set to 0 on them"), ("all", "the map is 0 on the known fixtures")):
+        out = tmp_path / f"calibrated_{fixtures}.pt"
+        done = cli.invoke(app, ["calibrate-afm", str(tmp_path / "flags" / "model.pt"), "--fixtures", fixtures,
+                                "--out", str(out)])
+        assert done.exit_code == 0, done.output
+        assert line in out.with_suffix(".md").read_text()
+    z = load_scene(str(tiny / "scenes" / f"{flagged.items[0][0]}.npz"))
+    pts = torch.from_numpy(z["points"])[None]
+    features = afm.cloud_normals(pts)  # estimated normals and the default gate's flag
+    assert features.shape == (1, len(z["points"]), 4)
+    assert torch.equal(features[0, :, 3].bool(), FixtureGate().support_mask(pts, features[..., :3])[0])
+    text, direction = torch.zeros(1, afm.cfg.text_dim), torch.zeros(1, 6)
+    gen = torch.Generator().manual_seed(0)
+    out = afm.predict(pts, text, direction, 2, gen, normals=features)
+    assert out.shape == pts.shape[:2] and torch.isfinite(out).all()
+    with pytest.raises(ValueError, match="fixture flag"):  # three channels are not what it reads
+        afm.predict(pts, text, direction, 2, gen, normals=features[..., :3])
+    with pytest.raises(ValueError, match="fixture-flags"):  # a resume that would switch what the AFM reads
+        train(dataclasses.replace(cfg, epochs=2, fixture_flags=False), resume=True, log=lambda _: None)

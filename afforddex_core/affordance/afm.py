@@ -21,6 +21,7 @@ from torch import nn
 
 from afforddex_core.affordance.calibration import MapCalibration
 from afforddex_core.affordance.category_mask import mask_category
+from afforddex_core.affordance.fixtures import FixtureGate
 from afforddex_core.affordance.subsets import SupportMasker, predict_on_subsets
 from afforddex_core.geometry.normals import batch_outward_normals
 from afforddex_core.nn.cloud_frame import cloud_origin
@@ -49,6 +50,9 @@ class AFMConfig:
     mask_category: bool = False  # trained on sentences with the category named "the object" (category_mask)
     # trained on the points the known-fixture gate keeps (training/fixture_crop.py): predict reads only those
     crop_fixtures: bool = False
+    # the known-fixture gate's flag (1 on a fixture point, fixtures/) as a point feature after the normals: cloud_normals
+    # gives it with them, from the AFM's own gate when it has one (the planner's table), else the default shapes
+    fixture_flags: bool = False
     # predict(): the averaged map's calibration (calibration.py), chosen by `afforddex tune-afm`; the defaults
     # leave it unchanged
     calibration_level: float = 0.5
@@ -72,7 +76,8 @@ class AffordanceFlow(nn.Module):
     def __init__(self, cfg: AFMConfig = AFMConfig()) -> None:
         super().__init__()
         self.cfg = cfg
-        self.scene = PointNet2Segmenter(replace(cfg.pointnet, in_features=3) if cfg.normals else cfg.pointnet)
+        channels = self.point_channels
+        self.scene = PointNet2Segmenter(replace(cfg.pointnet, in_features=channels) if channels else cfg.pointnet)
         c = self.scene.out_features
         self.scene_dropout = nn.Dropout(cfg.dropout)
         self.affordance_in = mlp([c + 1 + 3, cfg.dim, cfg.dim])
@@ -94,20 +99,31 @@ class AffordanceFlow(nn.Module):
         (which caches them per string)."""
         return encoder.encode([self.sentence_for(sentence, category)])
 
+    @property
+    def point_channels(self) -> int:
+        """Point features per point beside xyz: 3 for the normals, 1 more for the fixture flag."""
+        return 3 * self.cfg.normals + self.cfg.fixture_flags
+
     def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
         """What `predict` wants as `normals` for clouds (B, N, 3): None for an AFM without them, else each cloud's
-        outward normals estimated from its points (the dataset's mesh normals in training)."""
+        outward normals estimated from its points (the dataset's mesh normals in training), then, for an AFM with
+        `fixture_flags`, 1 on the points its known-fixture gate finds (B, N, 4)."""
         if not self.cfg.normals:
             return None
-        return batch_outward_normals(points)
+        normals = batch_outward_normals(points)
+        if not self.cfg.fixture_flags:
+            return normals
+        gate = self.support if isinstance(self.support, FixtureGate) else FixtureGate()
+        return torch.cat([normals, gate.support_mask(points, normals)[..., None].to(normals.dtype)], dim=-1)
 
     def encode_scene(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(local points, scene features) of clouds (B, N, 3) in the world frame."""
         local = points - cloud_origin(points)[:, None]
         if not self.cfg.normals:
             return local, self.scene(local)
-        if normals is None or normals.shape != points.shape:
-            raise ValueError("this AFM was trained with normals (--normals): give one unit normal per point")
+        if normals is None or normals.shape != (*points.shape[:2], self.point_channels):
+            what = "a unit normal and a fixture flag" if self.cfg.fixture_flags else "one unit normal"
+            raise ValueError(f"this AFM was trained with normals (--normals): give {what} per point (cloud_normals)")
         return local, self.scene(local, normals)
 
     def velocity(self, local: torch.Tensor, scene: torch.Tensor, x_t: torch.Tensor, t: torch.Tensor,

@@ -110,13 +110,15 @@ def _averaged(flows: Sequence[SubsetSampler], points: torch.Tensor, text: torch.
 def random_subsets(points: torch.Tensor, normals: torch.Tensor | None, size: int, count: int,
                    generator: torch.Generator | None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
     """(clouds (B count, N, 3): each cloud repeated, subsets (B count, size, 3), their normals or None):
-    `count` subsets of `size` distinct random points of each cloud (B, N, 3); subset j of cloud i at row i count + j."""
+    `count` subsets of `size` distinct random points of each cloud (B, N, 3); subset j of cloud i at row i count + j.
+    `normals` (B, N, C) may carry more point features than the normals (AFMConfig.fixture_flags)."""
     b, n, _ = points.shape
     keys = torch.rand((b * count, n), generator=generator, device=points.device)
-    pick = keys.argsort(dim=-1)[:, :size, None].expand(-1, -1, 3)
+    pick = keys.argsort(dim=-1)[:, :size, None]
     clouds = points.repeat_interleave(count, dim=0)
-    subs = torch.gather(clouds, 1, pick)
-    sub_normals = None if normals is None else torch.gather(normals.repeat_interleave(count, dim=0), 1, pick)
+    subs = torch.gather(clouds, 1, pick.expand(-1, -1, 3))
+    sub_normals = None if normals is None else \
+        torch.gather(normals.repeat_interleave(count, dim=0), 1, pick.expand(-1, -1, normals.shape[-1]))
     return clouds, subs, sub_normals
 
 

@@ -74,7 +74,7 @@ class SupportSegmenter(nn.Module):
     @torch.no_grad()
     def support_mask(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> torch.Tensor:
         """(B, N) True where a point is seen as support; all False for a cloud it would take whole (no object
-        left to grasp is no better a map than an ungated one)."""
-        mask = self.probability(points, normals) > self.cfg.threshold
+        left to grasp is no better a map than an ungated one). Point features after the normals are not read."""
+        mask = self.probability(points, None if normals is None else normals[..., :3]) > self.cfg.threshold
         return mask & ~mask.all(dim=1, keepdim=True)
 

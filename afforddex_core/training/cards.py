@@ -30,6 +30,8 @@ def write_card(run: Path, command: str) -> Path:
         kind += " (trained on normals estimated from each cloud, as the planner estimates them)"
     if cfg.get("crop_fixtures"):
         kind += " (trained on the clouds without the known fixtures the gate finds)"
+    if cfg.get("fixture_flags"):
+        kind += " (the known-fixture gate's flag as a point feature)"
     if cfg.get("mask_category"):
         kind += " (the category named 'the object' in its sentences)"
     if cfg.get("augment"):
@@ -113,6 +115,9 @@ def _support_lines(state: dict) -> list[str]:
                 f"({fixtures.words()}; affordance/fixtures/), less the points within "
                 f"{fixtures.object_margin * 1e3:g} mm of the rest"
                 + ("; trained on clouds without them, the AFM reads only the points the gate keeps" if cropped else "")]
+    if state.get("model_config", {}).get("fixture_flags") and "fixtures" not in state:
+        return ["- reads the known-fixture gate's flags (the default shapes: cylindrical base, pen holder, headphone "
+                "stand) as a point feature; this file has no fixture gate, so its map is not set to 0 on them"]
     if cropped:
         return ["- trained on clouds without their known fixtures, but this file has no fixture gate "
                 "(`calibrate-afm --fixtures all` gives it one): it reads the whole cloud"]

@@ -35,6 +35,7 @@ class TrainConfig:
     estimated_normals: bool = False  # AFM with normals: trained on normals estimated from each cloud, as predicted
     mask_category: bool = False  # AFM only: sentences with the category named "the object"
     crop_fixtures: bool = False  # AFM only: trained on the points the known-fixture gate keeps (fixture_crop.py)
+    fixture_flags: bool = False  # AFM with normals: the known-fixture gate's flag as a point feature (AFMConfig)
     augment: bool = False  # AFM only: training clouds turned and stretched at random (shape_augment.py)
     dropout: float = 0.0  # AFM only: dropout on its scene features and in its Perceiver while training (AFMConfig)
     keep_epochs: bool = False  # also keep every epoch's inference weights as epoch_N.pt (to choose an epoch later)
@@ -62,13 +63,16 @@ class TrainConfig:
         if self.model != "gfm" and (self.objective != "flow" or self.penetration_loss or not self.use_affordance):
             raise ValueError("objective, penetration_loss and use_affordance are GFM options")
         if self.model != "afm" and (self.normals or self.mask_category or self.augment or self.estimated_normals
-                                    or self.dropout or self.crop_fixtures):
-            raise ValueError("normals, estimated_normals, mask_category, augment, dropout and crop_fixtures are AFM "
-                             "options")
+                                    or self.dropout or self.crop_fixtures or self.fixture_flags):
+            raise ValueError("normals, estimated_normals, mask_category, augment, dropout, crop_fixtures and "
+                             "fixture_flags are AFM options")
         if not 0.0 <= self.dropout < 1.0:
             raise ValueError(f"dropout must lie in [0, 1), got {self.dropout}")
-        if self.estimated_normals and not self.normals:
-            raise ValueError("estimated_normals is an option of an AFM with normals (normals=True, --normals)")
+        for name in ("estimated_normals", "fixture_flags"):
+            if getattr(self, name) and not self.normals:
+                raise ValueError(f"{name} is an option of an AFM with normals (normals=True, --normals)")
+        if self.fixture_flags and self.crop_fixtures:
+            raise ValueError("fixture_flags and crop_fixtures do not go together: a cropped cloud has no fixture to flag")
         if self.support_scenes and self.model != "support":
             raise ValueError("support_scenes is an option of the support segmenter (`afforddex train support`)")
         if self.support_scenes and not Path(self.support_scenes, "index.json").is_file():

@@ -102,14 +102,17 @@ class AffordanceItems(_Scenes):
     """AFM items; `augment` (training only) turns and stretches each item's cloud (shape_augment.py); with
     `estimated_normals` each item's normals are those estimated on its scene's whole cloud, as the planner
     estimates them (scene_normals.py), instead of the dataset's mesh normals; with `crop_fixtures` each item's
-    points are drawn from those the known-fixture gate keeps (fixture_crop.py)."""
+    points are drawn from those the known-fixture gate keeps (fixture_crop.py); with `fixture_flags` each item's normals
+    are followed by the gate's flag, 1 on a fixture point (B, N, 4)."""
 
     def __init__(self, *args, augment: ShapeAugment | None = None, estimated_normals: bool = False,
-                 crop_fixtures: bool = False, **kwargs) -> None:
+                 crop_fixtures: bool = False, fixture_flags: bool = False, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.augment = augment
         self.estimated = EstimatedNormals() if estimated_normals else None
-        self.crop = FixtureCrop(normals=self.estimated) if crop_fixtures else None
+        gate = FixtureCrop(normals=self.estimated) if crop_fixtures or fixture_flags else None
+        self.crop = gate if crop_fixtures else None
+        self.flags = gate if fixture_flags else None
 
     def _items(self, scene: dict) -> list[tuple]:
         return [(scene["scene"], g, k) for g, n in enumerate(scene["sentences"]) for k in range(n)]
@@ -130,6 +133,9 @@ class AffordanceItems(_Scenes):
         points, normals = z["points"][pick], normals[pick]
         if self.augment is not None:
             points, normals = self.augment(points, normals, rng)
+        if self.flags is not None:
+            flag = self.flags.flags(name, z["points"])[pick].astype(normals.dtype)
+            normals = np.concatenate([normals, flag[:, None]], axis=1)
         return {"points": torch.from_numpy(points), "normals": torch.from_numpy(normals),
                 "affordance": torch.from_numpy(target_map(z, self.target, g, grasp)[pick]),
                 "text": self.group_sentences(z, g)[k], "direction": direction_one_hot(group["direction"])}

@@ -1,6 +1,7 @@
 """Training clouds without their known fixtures: each scene's points that the known-fixture gate
 (affordance/fixtures/) keeps, found once per scene on normals estimated from its whole cloud, as the planner
-finds them. An AFM trained on these reads only the object (AFMConfig.crop_fixtures)."""
+finds them. An AFM trained on these reads only the object (AFMConfig.crop_fixtures); one trained with the gate's flags
+as a point feature (AFMConfig.fixture_flags) reads them from `flags`."""
 
 from __future__ import annotations
 
@@ -18,8 +19,12 @@ class FixtureCrop:
         self.normals = normals or EstimatedNormals()
         self._by_scene: dict[str, np.ndarray] = {}
 
+    def flags(self, scene: str, points: np.ndarray) -> np.ndarray:
+        """(N,) bool: the scene's points on a known fixture, found once a scene."""
+        mask = self._by_scene.get(scene)
+        if mask is None:
+            mask = self._by_scene[scene] = self.gate.cloud_mask(points, self.normals(scene, points))
+        return mask
+
     def __call__(self, scene: str, points: np.ndarray) -> np.ndarray:
-        kept = self._by_scene.get(scene)
-        if kept is None:
-            kept = self._by_scene[scene] = np.flatnonzero(~self.gate.cloud_mask(points, self.normals(scene, points)))
-        return kept
+        return np.flatnonzero(~self.flags(scene, points))

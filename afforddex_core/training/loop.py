@@ -59,7 +59,7 @@ def cosine_lr(cfg: TrainConfig, step: int, total: int) -> float:
 
 # settings that change what the network learns from, so a resume must keep the run's own (checkpoints older than a
 # setting read as its default)
-KEPT_ON_RESUME = ("estimated_normals", "dropout", "crop_fixtures")
+KEPT_ON_RESUME = ("estimated_normals", "dropout", "crop_fixtures", "fixture_flags")
 
 
 def _check_kept_settings(out: Path, trained: dict, cfg: TrainConfig) -> None:

@@ -64,7 +64,8 @@ class AFMTask(Task):
         super().__init__(cfg, sentences)
         self.model = AffordanceFlow(AFMConfig(text_dim=sentences.features.shape[1], normals=cfg.normals,
                                                     mask_category=cfg.mask_category, dropout=cfg.dropout,
-                                                    crop_fixtures=cfg.crop_fixtures))
+                                                    crop_fixtures=cfg.crop_fixtures,
+                                                    fixture_flags=cfg.fixture_flags))
 
     def loss(self, batch, model, generator):
         dev = next(model.parameters()).device
@@ -188,6 +189,7 @@ def make_datasets(cfg: TrainConfig, train: set[str], val: set[str]) -> tuple[_Sc
     augment = {"augment": ShapeAugment()} if cfg.augment else {}  # AFM only (TrainConfig checks)
     normals = {"estimated_normals": True} if cfg.estimated_normals else {}  # AFM only, both sets alike
     normals |= {"crop_fixtures": True} if cfg.crop_fixtures else {}  # AFM only, both sets alike
+    normals |= {"fixture_flags": True} if cfg.fixture_flags else {}  # AFM only, both sets alike
     extra = {"support_scenes": Path(cfg.support_scenes)} if cfg.support_scenes else {}  # support only, training
     return (kind(Path(cfg.data), train, cfg.points, cfg.seed, target=cfg.target, masked=cfg.mask_category,
                  **augment, **normals, **extra),
