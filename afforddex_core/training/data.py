@@ -103,7 +103,7 @@ class AffordanceItems(_Scenes):
     `estimated_normals` each item's normals are those estimated on its scene's whole cloud, as the planner
     estimates them (scene_normals.py), instead of the dataset's mesh normals; with `crop_fixtures` each item's
     points are drawn from those the known-fixture gate keeps (fixture_crop.py); with `fixture_flags` each item's normals
-    are followed by the gate's flag, 1 on a fixture point (B, N, 4)."""
+    are followed by the gate's flag, 1 on a fixture point ((N, 4) an item)."""
 
     def __init__(self, *args, augment: ShapeAugment | None = None, estimated_normals: bool = False,
                  crop_fixtures: bool = False, fixture_flags: bool = False, **kwargs) -> None:
