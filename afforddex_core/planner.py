@@ -255,7 +255,7 @@ class GraspPlanner:
         gate = self.afm.support
         if not isinstance(gate, FixtureGate):
             return []
-        normals = outward_normals(points) if normals is None else np.ascontiguousarray(normals[0, :, :3].cpu().numpy())
+        normals = outward_normals(points) if normals is None else normals[0].cpu().numpy()
         return [f"the affordance is 0 on {int(mask.sum())} points of what looks like a {FixtureConfig.name_of(name)} "
                 "(a known fixture; the `fixtures` setting chooses them)" for name, mask in gate.found(points, normals)]
 
