@@ -160,9 +160,11 @@ class GraspPlanner:
                 self.afm.support = FixtureGate(chosen)
             elif isinstance(self.afm.support, FixtureGate):
                 self.afm.support = None
-        if isinstance(self.afm.support, FixtureGate):  # the fixtures stand on the planner's table
-            top = self.config.table_top_z if self.config.table_top_z is not None else self.config.optimize.table_z
+        # the fixtures stand on the planner's table, both those the map is 0 on and those flagged for the AFM
+        top = self.config.table_top_z if self.config.table_top_z is not None else self.config.optimize.table_z
+        if isinstance(self.afm.support, FixtureGate):
             self.afm.support = self.afm.support.on_table(top or 0.0)
+        self.afm.flags_on_table(top or 0.0)
 
     # ----- the stages -----
     def prepare_cloud(self, cloud: np.ndarray) -> tuple[np.ndarray, list[str]]:

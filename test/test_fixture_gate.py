@@ -145,6 +145,26 @@ def test_the_gate_stands_on_the_cell_table_with_the_table_term_off():
     assert GraspPlanner(config=PlannerConfig(optimize=termed)).afm.support.table_z == 0.3
 
 
+def test_a_flag_afm_flags_every_known_shape_on_the_cell_table_whatever_its_map_gate(tmp_path):
+    import dataclasses
+
+    from test_afm_ensemble import SMALL
+
+    from afforddex_core.planner import GraspPlanner, PlannerConfig
+
+    flags_file = _save(_constant_flow(0.5, dataclasses.replace(SMALL, normals=True, fixture_flags=True)),
+                       tmp_path / "flags.pt", 0)
+    points, _, _ = _scene("hammer")
+    raised = torch.from_numpy(points + np.float32([0, 0, 0.7]))[None]  # the cell's table top at z = 0.7
+    for fixtures in ("none", "holder"):  # the cell's map gate does not choose what the AFM reads
+        planner = GraspPlanner(afm=flags_file, config=PlannerConfig(table_top_z=0.7, fixtures=fixtures))
+        features = planner.afm.cloud_normals(raised)
+        base = FixtureGate().on_table(0.7).support_mask(raised, features[..., :3])[0]
+        assert base.sum() > 500 and torch.equal(features[0, :, 3].bool(), base)
+    on_floor = GraspPlanner(afm=flags_file, config=PlannerConfig(table_top_z=0.0, fixtures="none"))
+    assert not on_floor.afm.cloud_normals(raised)[0, :, 3].any()  # a table at 0 finds no base 0.7 m up
+
+
 def test_setting_only_the_gate_keeps_where_the_weights_and_settings_came_from(tmp_path):
     afm_path = _save(_constant_flow(0.5), tmp_path / "afm.pt", 0)
     tuned = write_calibrated(afm_path, InferenceSettings(level=0.4, chosen_on="three folds"), tmp_path / "tuned.pt")

@@ -89,6 +89,13 @@ class AffordanceFlow(nn.Module):
         self.head = nn.Sequential(nn.Linear(cfg.dim, cfg.dim), nn.GELU(), nn.Linear(cfg.dim, 1))
         # predict() zeroes the map where this sees support (support.py's segmenter or fixtures/' known fixtures)
         self.support: SupportMasker | None = None
+        # cloud_normals' fixture flags (cfg.fixture_flags): every known shape, as in training, whatever `support`
+        # gates; the planner puts it on its table (flags_on_table)
+        self.flag_gate = FixtureGate()
+
+    def flags_on_table(self, table_z: float) -> None:
+        """Find the fixture flags' shapes on a table whose top is at z = `table_z` of the cloud's frame."""
+        self.flag_gate = self.flag_gate.on_table(table_z)
 
     def sentence_for(self, sentence: str, category: str | None) -> str:
         """The sentence as this AFM was trained to read it: with the category masked for a masked AFM."""
@@ -107,14 +114,14 @@ class AffordanceFlow(nn.Module):
     def cloud_normals(self, points: torch.Tensor) -> torch.Tensor | None:
         """What `predict` wants as `normals` for clouds (B, N, 3): None for an AFM without them, else each cloud's
         outward normals estimated from its points (the dataset's mesh normals in training), then, for an AFM with
-        `fixture_flags`, 1 on the points its known-fixture gate finds (B, N, 4)."""
+        `fixture_flags`, 1 on the points its flag gate finds (B, N, 4)."""
         if not self.cfg.normals:
             return None
         normals = batch_outward_normals(points)
         if not self.cfg.fixture_flags:
             return normals
-        gate = self.support if isinstance(self.support, FixtureGate) else FixtureGate()
-        return torch.cat([normals, gate.support_mask(points, normals)[..., None].to(normals.dtype)], dim=-1)
+        flags = self.flag_gate.support_mask(points, normals)[..., None].to(normals.dtype)
+        return torch.cat([normals, flags], dim=-1)
 
     def encode_scene(self, points: torch.Tensor, normals: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """(local points, scene features) of clouds (B, N, 3) in the world frame."""

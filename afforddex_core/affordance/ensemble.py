@@ -33,6 +33,10 @@ class AFMEnsemble(nn.Module):
     def cfg(self) -> AFMConfig:
         return self.members[0].cfg
 
+    def flags_on_table(self, table_z: float) -> None:
+        for member in self.members:
+            member.flags_on_table(table_z)
+
     def sentence_for(self, sentence: str, category: str | None) -> str:
         return self.members[0].sentence_for(sentence, category)
 
