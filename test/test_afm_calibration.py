@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 import torch
 from test_afm_ensemble import SMALL, _inputs, _save
@@ -185,3 +186,12 @@ def test_the_grid_scores_a_crop_trained_afm_as_it_predicts_calibrated_among_its_
         assert iou == pytest.approx(float(point_iou(cal, truth).mean()))
     whole = score_grid([dataclasses.replace(scene, cropped=False)], (0.45,), (8,))  # smoothed across the gate
     assert whole[(8, 0.45)] != grid[(8, 0.45)]
+
+
+def test_the_grid_scores_a_scene_with_one_kept_point_unsmoothed():
+    points = np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.02, 0.0, 0.0]], dtype=np.float32)
+    raw, truth = torch.tensor([[0.2, 0.7, 0.4]]), torch.tensor([[0.0, 1.0, 1.0]])
+    one_kept = SceneMaps(points, raw, truth, torch.tensor([True, False, True]), cropped=True)
+    grid = score_grid([one_kept], (0.5,), (0, 8))
+    assert grid[(8, 0.5)] == grid[(0, 0.5)] == pytest.approx(float(point_iou(torch.tensor([[0.0, 1.0, 0.0]]),
+                                                                              truth).mean()))

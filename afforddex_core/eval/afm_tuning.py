@@ -116,11 +116,10 @@ def smoothings(scene: SceneMaps, neighbours: Sequence[int]) -> Iterator[tuple[in
     """(k, the scene's raw maps averaged over each point's k nearest points) for each k (0 or 1: unsmoothed),
     from one k-d tree query, as calibration.smooth computes them."""
     keep = kept_points(scene)
-    widest = max(neighbours)
-    near = None if widest <= 1 else \
-        keep[cKDTree(scene.points[keep]).query(scene.points[keep], k=min(widest, len(keep)))[1]]
+    widest = min(max(neighbours), len(keep))  # as calibration.smooth: no more neighbours than points
+    near = None if widest <= 1 else keep[cKDTree(scene.points[keep]).query(scene.points[keep], k=widest)[1]]
     for k in neighbours:
-        if k <= 1:
+        if k <= 1 or near is None:
             yield k, scene.raw
             continue
         smoothed = scene.raw.clone()
