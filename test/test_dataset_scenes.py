@@ -158,3 +158,6 @@ def test_a_scene_whose_views_see_too_few_points_is_skipped_and_named_not_a_crash
     assert summary.scenes_made == 0 and summary.scenes_failed == 4
     failures = [json.loads(line) for line in (tmp_path / "failures.jsonl").read_text().splitlines()]
     assert len(failures) == 4 and all("3991 points" in f["reason"] for f in failures)
+    again = rebuild(release, tmp_path, scenes_per_object=2, workers=0, **QUIET)  # resumed: not tried again
+    assert again.scenes_failed == 0 and again.scenes_failed_before == 4
+    assert len((tmp_path / "failures.jsonl").read_text().splitlines()) == 4  # no line written twice

@@ -19,7 +19,7 @@ from PIL import Image
 
 from afforddex_core.data.builder.plan import BuildError
 from afforddex_core.data.builder.pool import results
-from afforddex_core.data.builder.progress import SceneProgress
+from afforddex_core.data.builder.progress import SceneProgress, failed_scenes
 from afforddex_core.data.builder.store import ReleaseStore, atomic_write, check_writable
 from afforddex_core.data.objects import ObjectError, build_object
 from afforddex_core.data.objects.user_mesh import load_user_object
@@ -32,9 +32,10 @@ _worker: dict = {}
 @dataclass(frozen=True)
 class RebuildSummary:
     scenes_made: int
-    scenes_skipped: int
+    scenes_skipped: int  # already there
     scenes_failed: int
     seconds: float
+    scenes_failed_before: int = 0  # named in OUT/failures.jsonl by an earlier run: not tried again
 
 
 def _init(hand: str) -> None:
@@ -84,9 +85,12 @@ def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int =
     records = store.read_objects()
     tasks = [(r, s, int(manifest["seed"]), f"{record_name(r['object'])}_s{s}")
              for r in records for s in range(scenes_per_object)]
-    todo = [t for t in tasks if not (scenes_dir / f"{t[3]}.npz").exists()]
-    report(f"rebuild {release} -> {out}: {len(records)} objects, {len(tasks)} scenes, {len(tasks) - len(todo)} "
-           f"already there, {len(todo)} to make with {workers} worker(s)")
+    missing = [t for t in tasks if not (scenes_dir / f"{t[3]}.npz").exists()]
+    failed_before = failed_scenes(out)  # a scene is made from fixed seeds: it would fail again
+    todo = [t for t in missing if t[3] not in failed_before]
+    report(f"rebuild {release} -> {out}: {len(records)} objects, {len(tasks)} scenes, {len(tasks) - len(missing)} "
+           f"already there, {len(missing) - len(todo)} failed before (not tried again; remove "
+           f"{out / 'failures.jsonl'} to try them), {len(todo)} to make with {workers} worker(s)")
     progress = SceneProgress(out, len(todo), report, every=20)
     for name, npz, jpg, error in results(_scene, todo, workers, _init, (manifest["hand"],)):
         if error is not None:
@@ -96,9 +100,11 @@ def rebuild(release: Path, out: Path, scenes_per_object: int = 2, workers: int =
             atomic_write(scenes_dir / f"{name}.npz", npz)  # last: its presence marks the scene done
             progress.success()
     write_index(out)
-    summary = RebuildSummary(progress.made, len(tasks) - len(todo), progress.failed, progress.seconds)
+    summary = RebuildSummary(progress.made, len(tasks) - len(missing), progress.failed, progress.seconds,
+                             len(missing) - len(todo))
     report(f"done: {summary.scenes_made} scenes made, {summary.scenes_skipped} already there, "
-           f"{summary.scenes_failed} failed, {summary.seconds / 60:.1f} min")
+           f"{summary.scenes_failed} failed, {summary.scenes_failed_before} failed before, "
+           f"{summary.seconds / 60:.1f} min")
     return summary
 
 
