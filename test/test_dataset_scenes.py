@@ -161,3 +161,7 @@ def test_a_scene_whose_views_see_too_few_points_is_skipped_and_named_not_a_crash
     again = rebuild(release, tmp_path, scenes_per_object=2, workers=0, **QUIET)  # resumed: not tried again
     assert again.scenes_failed == 0 and again.scenes_failed_before == 4
     assert len((tmp_path / "failures.jsonl").read_text().splitlines()) == 4  # no line written twice
+    lines = (tmp_path / "failures.jsonl").read_text().splitlines()
+    (tmp_path / "failures.jsonl").write_text("\n".join([*lines[:3], lines[3][:9]]) + "\n")  # cut while written
+    retried = rebuild(release, tmp_path, scenes_per_object=2, workers=0, **QUIET)
+    assert retried.scenes_failed_before == 3 and retried.scenes_failed == 1

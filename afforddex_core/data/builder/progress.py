@@ -10,9 +10,16 @@ from pathlib import Path
 
 
 def failed_scenes(out: Path) -> set[str]:
-    """The scenes OUT/failures.jsonl names (written by SceneProgress.failure)."""
+    """The scenes OUT/failures.jsonl names (written by SceneProgress.failure); a line that does not read as one (a
+    run stopped while writing it, a hand edit) names none, so that scene is tried again."""
     path = out / "failures.jsonl"
-    return {json.loads(line)["scene"] for line in path.read_text().splitlines() if line.strip()} if path.exists() else set()
+    names = set()
+    for line in path.read_text().splitlines() if path.exists() else []:
+        try:
+            names.add(str(json.loads(line)["scene"]))
+        except (json.JSONDecodeError, KeyError, TypeError):
+            continue
+    return names
 
 
 class SceneProgress:
