@@ -53,6 +53,23 @@ def test_a_pickled_cloud_is_not_loaded(tmp_path):
         read_cloud(path)
 
 
+def test_a_cloud_file_that_does_not_read_is_refused_with_its_name(tmp_path):
+    text = tmp_path / "notes.npy"
+    text.write_text("not an array")
+    with pytest.raises(ValueError, match="notes.npy: not a readable NumPy .npy file"):
+        read_cloud(text)
+    (tmp_path / "cut.npz").write_bytes(b"PK\x03\x04 cut short")
+    with pytest.raises(ValueError, match="cut.npz: not a readable NumPy .npz file"):
+        read_cloud(tmp_path / "cut.npz")
+    np.save(tmp_path / "words.npy", np.array([["a", "b", "c"]]))
+    with pytest.raises(ValueError, match="real numbers"):
+        read_cloud(tmp_path / "words.npy")
+    (tmp_path / "empty.ply").write_text("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
+                                        "property float y\nproperty float z\nend_header\n")
+    with pytest.raises(ValueError, match="read no points"):
+        read_cloud(tmp_path / "empty.ply")
+
+
 def test_meshes_over_the_limits_are_refused(tmp_path, monkeypatch):
     mesh = trimesh.creation.icosphere(subdivisions=3)
     mesh.export(tmp_path / "ball.obj")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -17,20 +18,34 @@ def read_cloud(path: str | Path) -> np.ndarray:
         raise FileNotFoundError(f"no cloud file at {path}")
     check_size(path, input_limits.MAX_CLOUD_FILE_BYTES, "cloud file")
     suffix = path.suffix.lower()
-    if suffix == ".npy":
-        pts = np.load(path, allow_pickle=False)
-    elif suffix == ".npz":
-        with np.load(path, allow_pickle=False) as z:
-            if "points" not in z.files:
-                raise ValueError(f"{path} has no 'points' array (it has {z.files})")
-            pts = z["points"]
+    if suffix in (".npy", ".npz"):
+        pts = _numpy_points(path, suffix)
     elif suffix in (".ply", ".pcd", ".xyz"):
         import open3d as o3d
 
         pts = np.asarray(o3d.io.read_point_cloud(str(path)).points)
+        if not len(pts):
+            raise ValueError(f"{path}: open3d read no points from it (an empty cloud, or not a {suffix} point cloud)")
     else:
         raise ValueError(f"{path}: unknown cloud format {suffix!r} (use .npy, .npz, .ply or .pcd)")
     pts = np.asarray(pts)
     if pts.ndim != 2 or pts.shape[1] < 3:
         raise ValueError(f"{path}: expected N x 3 points, got shape {pts.shape}")
+    if not np.issubdtype(pts.dtype, np.number) or np.issubdtype(pts.dtype, np.complexfloating):
+        raise ValueError(f"{path}: the points must be real numbers, got dtype {pts.dtype}")
     return pts[:, :3].astype(np.float32)
+
+
+def _numpy_points(path: Path, suffix: str) -> np.ndarray:
+    """The array of a .npy file, or the `points` array of a .npz; never unpickles."""
+    try:
+        if suffix == ".npy":
+            return np.load(path, allow_pickle=False)
+        with np.load(path, allow_pickle=False) as z:
+            names = z.files
+            points = z["points"] if "points" in names else None
+    except (OSError, EOFError, ValueError, zipfile.BadZipFile) as e:  # numpy's errors for what is no array file
+        raise ValueError(f"{path}: not a readable NumPy {suffix} file ({e})") from e
+    if points is None:
+        raise ValueError(f"{path} has no 'points' array (it has {names})")
+    return points
