@@ -138,9 +138,13 @@ def eval_models(
                      iterations=iterations, seed=seed, objects=objects, afm_temperature=afm_temperature,
                      gfm_temperature=gfm_temperature, affordance_only=affordance_only, compiled=compiled)
     evaluator = evaluator or (d / "evaluator.pt" if (d / "evaluator.pt").is_file() else None)
-    result = evaluate(cfg, afm or d / "afm.pt", {"GFM (affordance)": gfm or d / "gfm.pt",
-                                                 "GFM (language only)": language_only or d / "gfm_language_only.pt"},
-                      evaluator_path=evaluator)
+    try:
+        result = evaluate(cfg, afm or d / "afm.pt", {"GFM (affordance)": gfm or d / "gfm.pt",
+                                                     "GFM (language only)": language_only or d / "gfm_language_only.pt"},
+                          evaluator_path=evaluator)
+    except (FileNotFoundError, ValueError) as e:  # no dataset, an unknown split, a checkpoint of the wrong kind
+        typer.echo(f"error: {e}", err=True)
+        raise typer.Exit(2) from e
     typer.echo(table(result))
     if out is not None:
         out.write_text(json.dumps(result, indent=1))

@@ -134,6 +134,22 @@ def test_eval_models_scores_raw_and_optimised_grasps_reproducibly(scenes):
     assert {k.split("/")[0] for k in r["point_iou_by_part"]} == set(r["point_iou_by_category"])
 
 
+def test_eval_models_refuses_a_missing_dataset_and_a_checkpoint_of_the_wrong_kind(scenes, tmp_path):
+    from typer.testing import CliRunner
+
+    from afforddex_ros.cli import app
+
+    data, release = scenes
+    d, cli = shipped_dir(), CliRunner()
+    missing = cli.invoke(app, ["eval", "models", "--data", str(tmp_path / "none"), "--affordance-only"])
+    assert missing.exit_code == 2 and "has no index.json: rebuild the dataset" in missing.output, missing.output
+    swapped = cli.invoke(app, ["eval", "models", "--data", str(data), "--release", str(release), "--affordance-only",
+                               "--afm", str(d / "gfm.pt")])
+    assert swapped.exit_code == 2 and "of kind 'afm'" in swapped.output, swapped.output
+    tuned = cli.invoke(app, ["tune-afm", str(d / "gfm.pt"), "--data", str(data)])
+    assert tuned.exit_code == 2 and "tune-afm scores an AFM" in tuned.output, tuned.output
+
+
 def test_eval_scenes_take_a_splits_objects_or_all_of_a_scene_directory(scenes):
     from afforddex_core.eval.model_eval import eval_scenes
 

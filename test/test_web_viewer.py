@@ -153,11 +153,14 @@ def test_live_mode_shows_what_the_topics_carry(tmp_path, probe):
     _check_canvas(img, "live", hand=False)
 
 
-@pytest.mark.parametrize("content", [b"", b"not a zip file", None])
+@pytest.mark.parametrize("content", [b"", b"not a zip file", None, "array"])
 def test_bad_plan_files_are_refused_clearly(tmp_path, content):
     path = tmp_path / "bad.npz"
     if content is None:
         np.savez(path, points=np.zeros((3, 3)))  # a real .npz without the plan's arrays
+    elif content == "array":
+        path = tmp_path / "cloud.npy"
+        np.save(path, np.zeros((5, 3)))  # one array, no archive
     else:
         path.write_bytes(content)
     res = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "view", str(path), "--port", str(_free_port())],

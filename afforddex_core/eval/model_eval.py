@@ -106,6 +106,8 @@ def eval_scenes(data: str | Path, split: str, objects: str, stride: int, offset:
         raise ValueError(f"objects must be 'unseen', 'val' or 'all', got {objects!r}")
     if not 0 <= offset < stride:
         raise ValueError(f"offset must lie in [0, stride), got offset {offset} with stride {stride}")
+    if not Path(data, "index.json").is_file():
+        raise FileNotFoundError(f"{data} has no index.json: rebuild the dataset first (`afforddex data rebuild`)")
     index = json.loads(Path(data, "index.json").read_text())
     if objects == "all":
         chosen = {s["object"] for s in index}
@@ -119,12 +121,19 @@ def eval_scenes(data: str | Path, split: str, objects: str, stride: int, offset:
     return [first[o] for o in sorted(first)][offset::stride]
 
 
+def _model_of_kind(path: Path, kind: str, role: str) -> torch.nn.Module:
+    model, meta = load_model(path)
+    if meta["kind"] != kind:
+        raise ValueError(f"{role} takes a checkpoint of kind {kind!r}; {path} is of kind {meta['kind']!r}")
+    return model
+
+
 def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print,
              optimize: OptimizeConfig | None = None, evaluator_path: Path | None = None) -> dict:
     """`evaluator_path`: a trained evaluator, for FID and R-precision (None: without them)."""
     torch.manual_seed(cfg.seed)
-    afm, _ = load_model(afm_path)
-    nets = {} if cfg.affordance_only else {name: load_model(p)[0] for name, p in gfms.items()}
+    afm = _model_of_kind(afm_path, "afm", "the AFM")
+    nets = {} if cfg.affordance_only else {name: _model_of_kind(p, "gfm", name) for name, p in gfms.items()}
     text = get_text_encoder("minilm")
     hand_cfg = load_hand_config("leap_right")
     features = None

@@ -72,7 +72,10 @@ def load_plan(path: str | Path) -> PlanView:
         raise PlanFileError(f"{path} is not a file")
     check_size(path, input_limits.MAX_PLAN_BYTES, "plan file", PlanFileError)
     try:
-        with np.load(path, allow_pickle=False) as z:
+        archive = np.load(path, allow_pickle=False)
+        if not isinstance(archive, np.lib.npyio.NpzFile):
+            raise PlanFileError(f"{path} is not a plan file: it holds one array, where a plan is an .npz archive")
+        with archive as z:
             return PlanView(z["points"], z["affordance"], z["rotations"], z["translations"], z["joints"],
                             z["scores"], str(z["sentence"]))
     except (OSError, EOFError, KeyError, ValueError, zipfile.BadZipFile) as err:
