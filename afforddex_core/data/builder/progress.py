@@ -13,7 +13,7 @@ def failed_scenes(out: Path) -> set[str]:
     """The scenes OUT/failures.jsonl names (written by SceneProgress.failure); a line that does not read as one (a
     run stopped while writing it, a hand edit) names none, so that scene is tried again."""
     path = out / "failures.jsonl"
-    names = set()
+    names: set[str] = set()
     for line in path.read_text().splitlines() if path.exists() else []:
         try:
             names.add(str(json.loads(line)["scene"]))
