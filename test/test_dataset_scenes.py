@@ -141,6 +141,18 @@ def test_datasets_give_model_ready_items(scenes):
         AffordanceSamples(scenes / "nowhere")
 
 
+@pytest.mark.parametrize("text", ["[", '{"scene": "a"}', '[{"scene": "a"}]'])
+def test_a_spoilt_scene_index_is_refused_with_its_path_by_training_and_eval(tmp_path, text):
+    from afforddex_core.eval.model_eval import eval_scenes
+    from afforddex_core.training.data import split_objects
+
+    (tmp_path / "index.json").write_text(text)
+    for read in (lambda: AffordanceSamples(tmp_path), lambda: split_objects(tmp_path, "open_set_a"),
+                 lambda: eval_scenes(tmp_path, "open_set_a", "all", 1)):
+        with pytest.raises(ValueError, match=f"{tmp_path / 'index.json'} is not .*data rebuild"):
+            read()
+
+
 def test_contact_sheet_is_drawn(scenes, tmp_path):
     out = contact_sheet(sorted((scenes / "scenes").glob("*.npz")), tmp_path / "sheet.png")
     pixels = np.asarray(Image.open(out).convert("L"), dtype=float)

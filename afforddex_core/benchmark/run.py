@@ -11,7 +11,6 @@ Two references run on the same cases: the ground-truth grasps and random hand po
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 import zlib
 from collections.abc import Callable
@@ -26,6 +25,7 @@ from tqdm import tqdm
 from afforddex_core.affordance.metrics import point_iou
 from afforddex_core.benchmark.methods import GROUND_TRUTH, METHODS, Method, model_path
 from afforddex_core.benchmark.scene import Case, Grasps, Outcomes, load_case, score
+from afforddex_core.data.scene_index import read_scene_index
 from afforddex_core.eval.feature_metrics import GROUND_TRUTH as FEATURE_GT
 from afforddex_core.eval.feature_metrics import FeatureMetrics
 from afforddex_core.grasp.encoding import GraspCoder
@@ -94,7 +94,7 @@ def benchmark_scenes(data: Path, split: str, stride: int) -> list[dict]:
     _, seen_test, unseen_test = split_objects(Path(data), split)
     chosen = unseen_test or seen_test
     first: dict[str, dict] = {}
-    for s in json.loads(Path(data, "index.json").read_text()):
+    for s in read_scene_index(data):
         if s["object"] in chosen and s["object"] not in first and s["grasps"] > 0:
             first[s["object"]] = s
     return [first[o] for o in sorted(first)][::stride]

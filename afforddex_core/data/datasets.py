@@ -17,6 +17,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from afforddex_core.data.scene_index import read_scene_index
 from afforddex_core.intention.instruction import DIRECTIONS
 
 
@@ -39,10 +40,7 @@ def load_scene(path: str) -> dict:
 class _SceneDataset(Dataset):
     def __init__(self, root: Path, objects: set[str] | None = None) -> None:
         self.root = Path(root)
-        index_path = self.root / "index.json"
-        if not index_path.exists():
-            raise FileNotFoundError(f"{self.root} has no index.json: run `afforddex data rebuild` first")
-        self.scenes = [s for s in json.loads(index_path.read_text()) if objects is None or s["object"] in objects]
+        self.scenes = [s for s in read_scene_index(self.root) if objects is None or s["object"] in objects]
         self.items = [item for s in self.scenes for item in self._items(s)]
 
     def _path(self, scene: str) -> str:

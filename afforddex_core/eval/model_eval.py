@@ -15,7 +15,6 @@ optimisation. Objects are taken in name order, every
 from __future__ import annotations
 
 import dataclasses
-import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +26,7 @@ from tqdm import tqdm
 from afforddex_core.affordance.metrics import point_iou
 from afforddex_core.benchmark.scene import Outcomes, load_case, score
 from afforddex_core.data.datasets import direction_one_hot, load_scene
+from afforddex_core.data.scene_index import read_scene_index
 from afforddex_core.eval.feature_metrics import GROUND_TRUTH, FeatureMetrics
 from afforddex_core.eval.grasp_metrics import hand_chamfer
 from afforddex_core.grasp.encoding import GraspCoder
@@ -106,9 +106,7 @@ def eval_scenes(data: str | Path, split: str, objects: str, stride: int, offset:
         raise ValueError(f"objects must be 'unseen', 'val' or 'all', got {objects!r}")
     if not 0 <= offset < stride:
         raise ValueError(f"offset must lie in [0, stride), got offset {offset} with stride {stride}")
-    if not Path(data, "index.json").is_file():
-        raise FileNotFoundError(f"{data} has no index.json: rebuild the dataset first (`afforddex data rebuild`)")
-    index = json.loads(Path(data, "index.json").read_text())
+    index = read_scene_index(data)
     if objects == "all":
         chosen = {s["object"] for s in index}
     else:

@@ -10,7 +10,6 @@ seen categories; the unseen categories' objects are never loaded in training.
 from __future__ import annotations
 
 import hashlib
-import json
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +18,7 @@ from torch.utils.data import Dataset
 
 from afforddex_core.affordance.category_mask import mask_category
 from afforddex_core.data.datasets import direction_one_hot, load_scene
+from afforddex_core.data.scene_index import read_scene_index
 from afforddex_core.data.splits import Split, make_split
 from afforddex_core.training.fixture_crop import FixtureCrop
 from afforddex_core.training.scene_normals import EstimatedNormals
@@ -26,7 +26,7 @@ from afforddex_core.training.shape_augment import ShapeAugment
 
 
 def dataset_split(root: Path, split: str) -> tuple[Split, list[dict]]:
-    index = json.loads(Path(root, "index.json").read_text())
+    index = read_scene_index(root)
     objects = sorted({(s["category"], int(s["object"].rsplit("_", 1)[1])) for s in index})
     return make_split(split, objects), index
 
@@ -66,7 +66,7 @@ class _Scenes(Dataset):
                  target: str = "affordance", masked: bool = False) -> None:
         self.root, self.points, self.seed, self.fixed, self.target = Path(root), points, seed, fixed, target
         self.masked = masked  # the category's name masked in every sentence (category_mask)
-        index = json.loads((self.root / "index.json").read_text())
+        index = read_scene_index(self.root)
         self.scenes = [s for s in index if s["object"] in objects]
         self.items = [item for s in self.scenes for item in self._items(s)]
         self.epoch = 0
@@ -152,7 +152,7 @@ class SupportItems(_Scenes):
         self.extra = Path(support_scenes) if support_scenes else None
         if self.extra is not None:
             objects = {s["object"] for s in self.scenes}
-            index = json.loads((self.extra / "index.json").read_text())
+            index = read_scene_index(self.extra)
             self.items += [(s["scene"], "extra") for s in index if s["object"] is None or s["object"] in objects]
 
     def _items(self, scene: dict) -> list[tuple]:
