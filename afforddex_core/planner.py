@@ -127,10 +127,10 @@ class GraspPlanner:
             config = dataclasses.replace(config, optimize=dataclasses.replace(config.optimize, compiled=True))
         self.config = config
         self.afm, self.afm_meta = load_model(afm or shipped_dir() / "afm.pt", self.device)
-        self._set_fixtures(config.fixtures)
         self.gfm, self.gfm_meta = load_model(gfm or shipped_dir() / "gfm.pt", self.device)
         if self.afm_meta["kind"] != "afm" or self.gfm_meta["kind"] != "gfm":
             raise ValueError("the afm and gfm checkpoints are swapped or of the wrong kind")
+        self._set_fixtures(config.fixtures)
         if config.compiled:
             self.gfm.compile_velocity()
         hand_cfg = load_hand_config(self.gfm_meta["train_config"]["hand"])

@@ -76,6 +76,10 @@ def plan(
     from afforddex_core.render.plan_png import plan_png
 
     try:
+        for option, path in (("--png", png), ("--json", json_out), ("--save", save)):
+            _check_output(option, path)  # before the planning work, not after it
+        if not math.isfinite(table_top_z):
+            raise ValueError(f"--table-top-z must be a finite height (m), got {table_top_z}")
         reach = None if base_pose is None else _arm_check(base_pose, None if no_table else table_top_z)
         points = read_cloud(cloud)
         planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z, compiled,
@@ -100,24 +104,48 @@ def plan(
         typer.echo(f"{i + 1:>4} {g.score:7.3f} {g.max_penetration * 1e3:7.2f} {g.affordance_contact:5.2f}  "
                    f"({x:.3f}, {y:.3f}, {z:.3f}){verdict}")
     hands = [(g.grasp.rotation, g.grasp.translation, g.grasp.joints) for g in result.grasps]
-    plan_png(png, result.points, result.affordance, hands, planner.hand, ins.sentence)
-    typer.echo(f"wrote {png}")
+    written = [_write(png, lambda: plan_png(png, result.points, result.affordance, hands, planner.hand, ins.sentence))]
     if save is not None:
         from afforddex_core.viewer.plan_file import plan_from_hands, save_plan
 
-        save_plan(save, plan_from_hands(result.points, result.affordance, hands,
-                                        [g.score for g in result.grasps], ins.sentence))
-        typer.echo(f"wrote {save} (afforddex view {save})")
+        written.append(_write(save, lambda: save_plan(save, plan_from_hands(
+            result.points, result.affordance, hands, [g.score for g in result.grasps], ins.sentence)),
+            f" (afforddex view {save})"))
     if json_out is not None:
-        json_out.write_text(json.dumps([{
-            "hand": g.grasp.hand, "rotation": g.grasp.rotation.tolist(), "translation": g.grasp.translation.tolist(),
-            "joint_names": list(g.grasp.joint_names), "joint_positions": g.grasp.joints.tolist(),
-            "pregrasp_joint_positions": g.pregrasp_joints.tolist(), "score": g.score,
-            "max_penetration": g.max_penetration, "affordance_contact": g.affordance_contact,
-            "executable": g.reachable, "execution_note": g.execution_note,
-            "execution_kind": g.execution_kind}
-            for g in result.grasps], indent=1))
-        typer.echo(f"wrote {json_out}")
+        written.append(_write(json_out, lambda: json_out.write_text(_grasps_json(result.grasps))))
+    if not all(written):
+        raise typer.Exit(2)
+
+
+def _check_output(option: str, path: Path | None) -> None:
+    """ValueError when `path` cannot be written: a folder, or in a folder that is not there."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise ValueError(f"{option} {path} is a folder; give a file name")
+    if not path.parent.is_dir():
+        raise ValueError(f"{option} {path}: there is no folder {path.parent}")
+
+
+def _write(path: Path, write, note: str = "") -> bool:
+    """Run `write`; say what was written, or why not (the other outputs are still written)."""
+    try:
+        write()
+    except OSError as err:
+        typer.echo(f"error: could not write {path}: {err}", err=True)
+        return False
+    typer.echo(f"wrote {path}{note}")
+    return True
+
+
+def _grasps_json(grasps) -> str:
+    return json.dumps([{
+        "hand": g.grasp.hand, "rotation": g.grasp.rotation.tolist(), "translation": g.grasp.translation.tolist(),
+        "joint_names": list(g.grasp.joint_names), "joint_positions": g.grasp.joints.tolist(),
+        "pregrasp_joint_positions": g.pregrasp_joints.tolist(), "score": g.score,
+        "max_penetration": g.max_penetration, "affordance_contact": g.affordance_contact,
+        "executable": g.reachable, "execution_note": g.execution_note, "execution_kind": g.execution_kind}
+        for g in grasps], indent=1)
 
 
 @bench_app.command("plan")

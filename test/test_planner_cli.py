@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from afforddex_core.arm.reachability import Verdict
+from afforddex_core.model_files import shipped_dir
 from afforddex_core.planner import GraspPlanner, PlanningError
 from afforddex_core.planner_benchmark import mug_cloud
 
@@ -37,6 +38,34 @@ def test_plan_refuses_bad_files_clearly(tmp_path):
     done = subprocess.run([*CLI, "plan", "--cloud", str(bad), "--command", "lift the mug", "--base-pose", "0,0,0"],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 2 and "--base-pose must be six" in done.stderr
+    for extra, reason in ((["--png", str(bad / "plan.png")], f"there is no folder {bad}"),
+                          (["--json", str(tmp_path)], "is a folder"),
+                          (["--table-top-z", "nan"], "--table-top-z must be a finite height"),
+                          (["--afm", str(shipped_dir() / "gfm.pt")], "swapped or of the wrong kind")):
+        done = subprocess.run([*CLI, "plan", "--cloud", str(bad), "--command", "lift the mug", *extra],
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode == 2 and reason in done.stderr, (extra, done.stderr)
+
+
+def test_plan_says_which_output_it_could_not_write_and_writes_the_others(tmp_path, monkeypatch):
+    import json
+
+    from typer.testing import CliRunner
+
+    import afforddex_core.render.plan_png as plan_png
+    from afforddex_ros.cli import app
+
+    def disk_full(*_args, **_kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(plan_png, "plan_png", disk_full)
+    cloud, js = tmp_path / "mug.npy", tmp_path / "grasps.json"
+    np.save(cloud, mug_cloud(1024, 0))
+    done = CliRunner().invoke(app, ["plan", "--cloud", str(cloud), "--command", "use the mug by its handle",
+                                    "--grasps", "2", "--iterations", "2", "--png", str(tmp_path / "p.png"),
+                                    "--json", str(js)])
+    assert done.exit_code == 2 and "could not write" in done.output and "No space left" in done.output, done.output
+    assert len(json.loads(js.read_text())) == 2 and "   1 " in done.output  # the grasps are printed and kept
 
 
 def test_bench_plan_prints_stage_figures():
