@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from afforddex_ros.cli_benchmark import eval_train, run_tables
+from afforddex_ros.cli_outputs import check_output
 
 eval_app = typer.Typer(help="Evaluate AffordDex components and print the figures; with --split, the benchmark.")
 eval_app.command("train")(eval_train)
@@ -139,6 +140,7 @@ def eval_models(
                      gfm_temperature=gfm_temperature, affordance_only=affordance_only, compiled=compiled)
     evaluator = evaluator or (d / "evaluator.pt" if (d / "evaluator.pt").is_file() else None)
     try:
+        check_output("--out", out)  # before the evaluation, not after it
         result = evaluate(cfg, afm or d / "afm.pt", {"GFM (affordance)": gfm or d / "gfm.pt",
                                                      "GFM (language only)": language_only or d / "gfm_language_only.pt"},
                           evaluator_path=evaluator)

@@ -9,6 +9,7 @@ from pathlib import Path
 import typer
 
 from afforddex_ros.cli_benchmark import bench_stages
+from afforddex_ros.cli_outputs import check_output
 
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks that print figures.")
 bench_app.command("stages")(bench_stages)
@@ -77,7 +78,7 @@ def plan(
 
     try:
         for option, path in (("--png", png), ("--json", json_out), ("--save", save)):
-            _check_output(option, path)  # before the planning work, not after it
+            check_output(option, path)  # before the planning work, not after it
         if not math.isfinite(table_top_z):
             raise ValueError(f"--table-top-z must be a finite height (m), got {table_top_z}")
         reach = None if base_pose is None else _arm_check(base_pose, None if no_table else table_top_z)
@@ -115,16 +116,6 @@ def plan(
         written.append(_write(json_out, lambda: json_out.write_text(_grasps_json(result.grasps))))
     if not all(written):
         raise typer.Exit(2)
-
-
-def _check_output(option: str, path: Path | None) -> None:
-    """ValueError when `path` cannot be written: a folder, or in a folder that is not there."""
-    if path is None:
-        return
-    if path.is_dir():
-        raise ValueError(f"{option} {path} is a folder; give a file name")
-    if not path.parent.is_dir():
-        raise ValueError(f"{option} {path}: there is no folder {path.parent}")
 
 
 def _write(path: Path, write, note: str = "") -> bool:

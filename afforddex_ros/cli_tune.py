@@ -10,6 +10,8 @@ from pathlib import Path
 
 import typer
 
+from afforddex_ros.cli_outputs import check_output
+
 
 def _floats(text: str, name: str) -> tuple[float, ...]:
     try:
@@ -52,6 +54,7 @@ def tune_afm(
     from afforddex_core.eval.afm_tuning import TuneConfig, tune, tuning_table
 
     try:
+        check_output("--out", out)  # before the tuning, not after it
         ks = tuple(int(k) for k in _floats(neighbours, "--neighbours"))
         cfg = TuneConfig(data=str(data), split=split, objects=objects, stride=stride,
                          temperatures=_floats(temperatures, "--temperatures"), levels=_floats(levels, "--levels"),

@@ -148,6 +148,10 @@ def test_eval_models_refuses_a_missing_dataset_and_a_checkpoint_of_the_wrong_kin
     assert swapped.exit_code == 2 and "of kind 'afm'" in swapped.output, swapped.output
     tuned = cli.invoke(app, ["tune-afm", str(d / "gfm.pt"), "--data", str(data)])
     assert tuned.exit_code == 2 and "tune-afm scores an AFM" in tuned.output, tuned.output
+    nowhere = str(tmp_path / "none" / "result.json")  # refused before the work, not after it
+    for command in (["eval", "models", "--data", str(data), "--affordance-only"], ["tune-afm", str(d / "afm.pt")]):
+        late = cli.invoke(app, [*command, "--out", nowhere])
+        assert late.exit_code == 2 and "there is no folder" in late.output, late.output
 
 
 def test_eval_scenes_take_a_splits_objects_or_all_of_a_scene_directory(scenes):
