@@ -33,6 +33,14 @@ def test_execute_reports_bad_files_clearly(tmp_path):
     assert out.returncode == 2 and "not a usable grasp file" in out.stderr
 
 
+def test_make_grasp_refuses_an_unknown_kind_and_a_position_that_is_not_a_number(tmp_path):
+    out = run("make-grasp", str(tmp_path / "g.json"), "--kind", "blob")
+    assert out.returncode == 2 and "unknown object kind 'blob'; known: box, cylinder, mug" in out.stderr, out.stderr
+    out = run("make-grasp", str(tmp_path / "g.json"), "--xy", "nan,0")
+    assert out.returncode == 2 and "must be finite numbers" in out.stderr, out.stderr
+    assert not (tmp_path / "g.json").exists()
+
+
 def test_bench_ik_prints_the_rate_and_time():
     out = run("bench-ik", "--poses", "20")
     assert out.returncode == 0, out.stderr

@@ -24,8 +24,12 @@ class SimObject:
 
     def __post_init__(self) -> None:
         expected = {"box": 3, "cylinder": 2, "mug": 2}
-        if self.kind not in expected or len(self.size) != expected[self.kind] or min(self.size) <= 0:
-            raise ValueError(f"object {self.kind!r} needs {expected.get(self.kind, '?')} positive sizes, got {self.size}")
+        if self.kind not in expected:
+            raise ValueError(f"unknown object kind {self.kind!r}; known: {', '.join(expected)}")
+        if len(self.size) != expected[self.kind] or not all(math.isfinite(v) and v > 0 for v in self.size):
+            raise ValueError(f"object {self.kind!r} needs {expected[self.kind]} positive sizes, got {self.size}")
+        if len(self.xy) != 2 or not all(math.isfinite(v) for v in (*self.xy, self.yaw)):
+            raise ValueError(f"object position x,y and yaw must be finite numbers, got xy {self.xy}, yaw {self.yaw}")
 
     @property
     def half_height(self) -> float:
