@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from afforddex_ros.cli_benchmark import bench_stages
 from afforddex_ros.cli_outputs import check_output
+
+if TYPE_CHECKING:
+    from afforddex_core.planner import PlannedGrasp
 
 bench_app = typer.Typer(no_args_is_help=True, help="Benchmarks that print figures.")
 bench_app.command("stages")(bench_stages)
@@ -118,7 +123,7 @@ def plan(
         raise typer.Exit(2)
 
 
-def _write(path: Path, write, note: str = "") -> bool:
+def _write(path: Path, write: Callable[[], object], note: str = "") -> bool:
     """Run `write`; say what was written, or why not (the other outputs are still written)."""
     try:
         write()
@@ -129,7 +134,7 @@ def _write(path: Path, write, note: str = "") -> bool:
     return True
 
 
-def _grasps_json(grasps) -> str:
+def _grasps_json(grasps: list[PlannedGrasp]) -> str:
     return json.dumps([{
         "hand": g.grasp.hand, "rotation": g.grasp.rotation.tolist(), "translation": g.grasp.translation.tolist(),
         "joint_names": list(g.grasp.joint_names), "joint_positions": g.grasp.joints.tolist(),
