@@ -49,12 +49,16 @@ def _check_settings(path: str | Path, kind: str, config: type, cfg: dict) -> Non
                          "it was written by another version of AffordDex")
 
 
-def load_model(path: str | Path, device: str | torch.device = "cpu") -> tuple[torch.nn.Module, dict]:
+def load_model(path: str | Path, device: str | torch.device = "cpu", kind: str | None = None,
+               role: str = "here") -> tuple[torch.nn.Module, dict]:
     """(model in eval mode, checkpoint metadata) of an AFM (or AFM ensemble; with its support segmenter when the
-    file carries one), GFM, evaluator or support segmenter checkpoint (model.pt or last.pt)."""
+    file carries one), GFM, evaluator or support segmenter checkpoint (model.pt or last.pt). With `kind`, a
+    checkpoint of another kind is refused (ValueError naming `role`, the use it was given for)."""
     ck = checkpoint.load(Path(path))
     if ck["kind"] not in _KINDS:
         raise ValueError(f"{path}: unknown model kind {ck['kind']!r}")
+    if kind is not None and ck["kind"] != kind:
+        raise ValueError(f"{role}: a checkpoint of kind {kind!r} is needed; {path} is of kind {ck['kind']!r}")
     model = _network(path, ck)
     if ck["kind"] == "afm" and "support" in ck:  # a support segmenter embedded by `calibrate-afm --support`
         model.support = _network(path, {**ck["support"], "kind": "support"})

@@ -157,9 +157,7 @@ def score_otsu(scenes: Sequence[SceneMaps], neighbours: Sequence[int], fallback:
 
 def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) -> dict:
     """Every grid setting's Point IoU on `cfg`'s scenes, best first, and the AFM's own settings' score."""
-    afm, meta = load_model(afm_path)
-    if meta["kind"] != "afm":
-        raise ValueError(f"tune-afm scores an AFM (a checkpoint of kind 'afm'); {afm_path} is of kind {meta['kind']!r}")
+    afm, _ = load_model(afm_path, kind="afm", role="tune-afm scores an AFM")
     own = afm.cfg
     afm.cfg = replace(own, mean_map=cfg.mean_map)  # the sampler scored; the own settings' row keeps own calibration
     scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride)

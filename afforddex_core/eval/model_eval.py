@@ -119,19 +119,12 @@ def eval_scenes(data: str | Path, split: str, objects: str, stride: int, offset:
     return [first[o] for o in sorted(first)][offset::stride]
 
 
-def _model_of_kind(path: Path, kind: str, role: str) -> torch.nn.Module:
-    model, meta = load_model(path)
-    if meta["kind"] != kind:
-        raise ValueError(f"{role} takes a checkpoint of kind {kind!r}; {path} is of kind {meta['kind']!r}")
-    return model
-
-
 def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print,
              optimize: OptimizeConfig | None = None, evaluator_path: Path | None = None) -> dict:
     """`evaluator_path`: a trained evaluator, for FID and R-precision (None: without them)."""
     torch.manual_seed(cfg.seed)
-    afm = _model_of_kind(afm_path, "afm", "the AFM")
-    nets = {} if cfg.affordance_only else {name: _model_of_kind(p, "gfm", name) for name, p in gfms.items()}
+    afm, _ = load_model(afm_path, kind="afm", role="the AFM")
+    nets = {} if cfg.affordance_only else {name: load_model(p, kind="gfm", role=name)[0] for name, p in gfms.items()}
     text = get_text_encoder("minilm")
     hand_cfg = load_hand_config("leap_right")
     features = None
