@@ -21,13 +21,16 @@ def run_tables(split_name: str, methods_text: str, data: Path, release: Path, st
     from afforddex_core.benchmark.methods import parse_methods, parse_split
     from afforddex_core.benchmark.run import BenchConfig, merge_results, run_benchmark
     from afforddex_core.benchmark.tables import SPLIT_NAMES, ablation_table, generalisation_table, main_table
+    from afforddex_core.data.scene_index import read_scene_index
 
     try:
         split, methods = parse_split(split_name), parse_methods(methods_text)
     except ValueError as e:
         _fail(str(e))
-    if not Path(data, "index.json").is_file():
-        _fail(f"{data} has no index.json: rebuild the dataset first (`afforddex data rebuild`)")
+    try:
+        read_scene_index(data)  # before any output folder is made
+    except (FileNotFoundError, ValueError) as e:
+        _fail(str(e))
     out.mkdir(parents=True, exist_ok=True)
     base = BenchConfig(data=str(data), release=str(release), split=split, models_root=str(models_root),
                        stride=stride, grasps=grasps, iterations=iterations, seed=seed,
