@@ -9,15 +9,19 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 
+from afforddex_ros.params import warn_unknown_parameters
+
 
 def run_node(factory: Callable[[], Node], args: list[str] | None = None, threads: int = 1) -> int:
     """Create the node, spin until SIGINT/SIGTERM or an exit request, and shut down cleanly.
-    `threads` > 1 spins a multi-threaded executor (nodes with long-running action goals)."""
+    `threads` > 1 spins a multi-threaded executor (nodes with long-running action goals). A parameter given
+    to the node that it does not have (a typo) is named in a warning: ROS itself ignores it silently."""
     rclpy.init(args=sys.argv if args is None else args)
     node = None
     code = 0
     try:
         node = factory()
+        warn_unknown_parameters(node)
         if threads > 1:
             executor = MultiThreadedExecutor(num_threads=threads)
             executor.add_node(node)

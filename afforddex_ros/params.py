@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Sequence
 from typing import Any
 
@@ -77,3 +78,27 @@ def declare_pose(node: Node, name: str, default: Sequence[float], description: s
     if len(values) != 6:
         raise ValueError(f"{name} needs 6 values (x y z roll pitch yaw), got {len(values)}")
     return xyz_rpy_to_matrix(values)
+
+
+# The keys of params/robot.yaml: the launch routes give that file to every node that reads any of them, so a
+# node that reads some of them is handed the others too, and is not told of it.
+SHARED_ROBOT_PARAMETERS = frozenset({"base_pose", "table_top_z", "approach_distance"})
+
+
+def unknown_parameters(node: Node, shared: frozenset[str] = SHARED_ROBOT_PARAMETERS) -> list[str]:
+    """Names given to the node (command line, parameter files) that it never declared: typos, or another
+    node's parameters. ROS ignores them silently; the node should say so."""
+    given = getattr(node, "_parameter_overrides", {})  # rclpy keeps the overrides here (no public getter)
+    return sorted(name for name in given if name not in shared and not node.has_parameter(name))
+
+
+def warn_unknown_parameters(node: Node) -> list[str]:
+    """Log one warning per parameter given but not declared, with the nearest declared name; return them."""
+    unknown = unknown_parameters(node)
+    declared = node.list_parameters([], 0).names
+    for name in unknown:
+        close = difflib.get_close_matches(name, declared, n=1, cutoff=0.7)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        node.get_logger().warning(f"parameter {name!r} was given, but {node.get_name()} has no such parameter: it is "
+                                  f"ignored{hint}")
+    return unknown

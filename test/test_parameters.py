@@ -9,7 +9,7 @@ import yaml
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
 
-from ros_fixtures import PARAMS, driver
+from ros_fixtures import PARAMS, driver, wait_for
 
 RANGED = {
     "mock_gen3_driver": {"rate_hz", "fault_silence_after_s", "fault_freeze_after_s", "fault_crash_after_s",
@@ -33,7 +33,7 @@ def test_parameters_have_descriptors(probe, launch, node):
     entry = driver(node)
     if node in SHIPPED:  # the shipped parameter file of that node
         entry["parameters"] = [str(PARAMS.parent / SHIPPED[node])]
-    launch([entry], name=node)
+    lp = launch([entry], name=node)
     own = _declared(probe, node, RANGED[node])
     assert RANGED[node] <= set(own), f"never declared: {sorted(RANGED[node] - set(own))}"
     descs = probe.call(DescribeParameters, f"/{node}/describe_parameters", DescribeParameters.Request(names=own))
@@ -42,6 +42,7 @@ def test_parameters_have_descriptors(probe, launch, node):
         assert len(d.description) > 10, f"{d.name} has no description"
         if d.name in RANGED[node]:
             assert d.floating_point_range or d.integer_range, f"{d.name} should declare its range"
+    assert "has no such parameter" not in lp.output(), "a shipped parameter file names a parameter the node lacks"
 
 
 def _declared(probe, node: str, expected: set[str], timeout: float = 30.0) -> list[str]:
@@ -72,6 +73,16 @@ def test_out_of_range_values_stop_the_node_with_a_clear_error(launch, node, name
     assert lp.proc.wait(timeout=30) != 0
     out = lp.output()
     assert "fatal:" in out and name in out and "died unexpectedly" in out
+
+
+def test_a_parameter_the_node_lacks_is_named_with_the_nearest_it_has(launch):
+    """ROS ignores a mistyped parameter silently; the node names it (the shared robot file's keys excepted)."""
+    lp = launch([driver("mock_leap_driver", time_constnt_s=0.2, table_top_z=0.1)])
+    wait_for(lambda: "has no such parameter" in lp.output(), 30, "the unknown-parameter warning")
+    out = lp.output()
+    assert "'time_constnt_s' was given, but mock_leap_driver has no such parameter" in out
+    assert "did you mean 'time_constant_s'?" in out
+    assert "'table_top_z'" not in out  # robot.yaml's keys reach every node that reads any of them
 
 
 def test_the_shared_robot_file_reaches_the_nodes_through_its_wildcard(probe, launch, tmp_path):
