@@ -3,13 +3,15 @@ record of its run (TopicRecorder on a node of its own)."""
 
 from __future__ import annotations
 
+import signal
 import threading
 import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from afforddex_core.perception.bags import TYPESTORE
@@ -63,35 +65,48 @@ class TopicRecorder:
 
 
 def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: float = 10.0) -> int:
+    """Record until `duration` s have passed (0: none) or SIGINT / SIGTERM comes; either way the bag is closed,
+    so its metadata is written and it replays. (rclpy's own handlers would shut the context down on SIGTERM and
+    leave the loop waiting for a SIGINT that it then ignores: the bag was never closed.)"""
     if bag.exists():
         print(f"error: {bag} exists; choose a new bag folder")
         return 2
-    rclpy.init()
+    stop = threading.Event()
+    previous = {sig: signal.signal(sig, lambda _s, _f: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("afforddex_recorder")
     recorder = TopicRecorder(node, bag, topics)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    spin = threading.Thread(target=executor.spin, daemon=True)
+    spin = threading.Thread(target=_spin, args=(executor,), daemon=True)
     spin.start()
     try:
         deadline = time.monotonic() + discover_s
-        while recorder.discover() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        while recorder.discover() and time.monotonic() < deadline and not stop.wait(0.1):
+            pass
         for name, why in recorder.skipped.items():
             print(f"warning: {name}: {why}; not recorded")
-        if recorder.pending:
+        if recorder.pending and not stop.is_set():
             print(f"warning: no publisher seen within {discover_s:.0f} s for {sorted(recorder.pending)}")
-        print(f"recording {sorted(recorder.conns)} to {bag}" + (f" for {duration:.1f} s" if duration else " (Ctrl-C stops)"))
+        print(f"recording {sorted(recorder.conns)} to {bag}" + (f" for {duration:.1f} s" if duration else
+                                                                " (Ctrl-C or SIGTERM stops)"), flush=True)
         end = time.monotonic() + duration if duration > 0 else float("inf")
-        while time.monotonic() < end:
-            time.sleep(0.05)
-    except KeyboardInterrupt:
-        pass
+        while not stop.wait(min(0.05, max(end - time.monotonic(), 0.0))) and time.monotonic() < end:
+            pass
     finally:
         executor.shutdown()
         spin.join(timeout=5.0)
         recorder.close()
         node.destroy_node()
         rclpy.try_shutdown()
-    print("recorded " + ", ".join(f"{t}: {n}" for t, n in recorder.counts.items()))
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    print("recorded " + ", ".join(f"{t}: {n}" for t, n in recorder.counts.items()) + f" to {bag}")
     return 0
+
+
+def _spin(executor: SingleThreadedExecutor) -> None:
+    try:
+        executor.spin()
+    except ExternalShutdownException:  # the context went down first: nothing more to record
+        pass

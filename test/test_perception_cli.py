@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 import time
@@ -44,6 +45,23 @@ def test_record_what_replay_publishes(tmp_path):
     assert len(joints) > 50, out  # the first few may pass while the recorder discovers the topic
     originals = {raw for topic, _, _, raw in read_messages(demo) if topic == "/joint_states"}
     assert all(raw in originals for _, _, _, raw in joints), "recorded messages must be the replayed bytes"
+
+
+def test_a_recording_stopped_by_sigterm_is_closed_and_replays(tmp_path):
+    """A process manager or `timeout` stops with SIGTERM: the bag must still get its metadata (it hung before)."""
+    demo = tmp_path / "demo"
+    assert cli("make-demo-bag", str(demo)).returncode == 0
+    rec = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "record", str(tmp_path / "rec"), "--topic",
+                            "/joint_states"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    time.sleep(3.0)
+    play = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "replay", str(demo), "--rate", "4.0"],
+                          capture_output=True, text=True, timeout=60)
+    assert play.returncode == 0, play.stderr
+    rec.send_signal(signal.SIGTERM)
+    out, _ = rec.communicate(timeout=30)
+    assert rec.returncode == 0, out
+    assert (tmp_path / "rec" / "metadata.yaml").is_file(), out
+    assert len([m for m in read_messages(tmp_path / "rec") if m[0] == "/joint_states"]) > 10, out
 
 
 def test_bench_fusion_prints_its_figures():
