@@ -36,6 +36,7 @@ setup(
         "open3d-cpu==0.20.0",
         "fpsample==1.0.2",
         "rosbags==0.11.9",
+        "mcap==1.6.0",  # reads a bag that was never closed, record by record (afforddex recover-bag)
         "pillow==13.0.0",
         "pydantic==2.14.4",
         "openai==3.51.0",

@@ -200,6 +200,31 @@ def record(
     raise typer.Exit(run_record(bag, topics, duration))
 
 
+@app.command("recover-bag")
+def recover_bag(
+    bag: Path = typer.Argument(..., help="bag folder (or its .mcap file) whose recording was never closed"),
+    out: Path = typer.Option(None, help="new bag folder to write (default: BAG_recovered beside it)"),
+) -> None:
+    """Copy the complete messages of an MCAP bag that was never closed (a killed recorder, a power cut: no
+    metadata.yaml, a last chunk cut short) into a new bag that replays; the source is left as it is."""
+    from afforddex_core.perception.bag_recovery import recover_bag as run_recovery
+    from afforddex_core.perception.bags import BagError
+
+    target = out or bag.with_name(bag.stem + "_recovered")
+    try:
+        result = run_recovery(bag, target)
+    except BagError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    typer.echo(f"recovered {result.total} messages from {result.source} to {result.out}")
+    for topic, count in sorted(result.messages.items()):
+        typer.echo(f"  {topic}: {count}")
+    for topic, why in result.skipped.items():
+        typer.echo(f"  {topic}: left out, {why}")
+    if result.cut_short:
+        typer.echo(f"reading stopped early: {result.cut_short}; what followed is lost")
+
+
 @app.command("bench-fusion")
 def bench_fusion(repeats: int = typer.Option(20, min=1, help="timed repeats")) -> None:
     """Time fusing five 640x480 depth frames into a 4096-point cloud."""

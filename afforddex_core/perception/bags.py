@@ -123,7 +123,10 @@ def open_bag(path: str | Path) -> Reader:
         reader = Reader(path)
         reader.open()
     except Exception as exc:  # rosbags raises several types for unreadable input
-        raise BagError(f"{path} is not a readable rosbag2 bag: {exc}") from exc
+        hint = ""
+        if path.is_dir() and not (path / "metadata.yaml").exists() and any(path.glob("*.mcap")):
+            hint = f"; it looks like a recording that was never closed: `afforddex recover-bag {path}` copies its messages to a new bag"
+        raise BagError(f"{path} is not a readable rosbag2 bag: {exc}{hint}") from exc
     return reader
 
 
