@@ -3,6 +3,7 @@ record of its run (TopicRecorder on a node of its own)."""
 
 from __future__ import annotations
 
+import os
 import signal
 import threading
 import time
@@ -57,6 +58,19 @@ class TopicRecorder:
                 self.writer.write(self.conns[topic], time.time_ns(), raw)
                 self.counts[topic] += 1
 
+    def flush(self) -> None:
+        """Put the messages rosbags holds in its open chunk (up to 1 MB) into the file and on disk, so that a killed
+        recorder loses only what came since (`afforddex recover-bag` reads the rest). Uses the pinned rosbags'
+        MCAP writer, which has no public flush."""
+        with self.lock:
+            storage = getattr(self.writer, "storage", None)
+            chunk = getattr(storage, "chunk", None)
+            if self.closed or chunk is None or not chunk.msgs:  # a chunk without messages would get no time range
+                return
+            storage.close_chunk()
+            storage.bio.flush()
+            os.fsync(storage.bio.fileno())
+
     def close(self) -> None:
         with self.lock:
             if not self.closed:
@@ -64,9 +78,9 @@ class TopicRecorder:
                 self.writer.close()
 
 
-def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: float = 10.0) -> int:
+def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: float = 10.0, flush_s: float = 1.0) -> int:
     """Record until `duration` s have passed (0: none) or SIGINT / SIGTERM comes; either way the bag is closed,
-    so its metadata is written and it replays. (rclpy's own handlers would shut the context down on SIGTERM and
+    so its metadata is written and it replays. Every `flush_s` the messages so far go to disk. (rclpy's own handlers would shut the context down on SIGTERM and
     leave the loop waiting for a SIGINT that it then ignores: the bag was never closed.)"""
     if bag.exists():
         print(f"error: {bag} exists; choose a new bag folder")
@@ -91,8 +105,11 @@ def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: floa
         print(f"recording {sorted(recorder.conns)} to {bag}" + (f" for {duration:.1f} s" if duration else
                                                                 " (Ctrl-C or SIGTERM stops)"), flush=True)
         end = time.monotonic() + duration if duration > 0 else float("inf")
+        flushed = time.monotonic()
         while not stop.wait(min(0.05, max(end - time.monotonic(), 0.0))) and time.monotonic() < end:
-            pass
+            if time.monotonic() - flushed >= flush_s:
+                recorder.flush()
+                flushed = time.monotonic()
     finally:
         executor.shutdown()
         spin.join(timeout=5.0)

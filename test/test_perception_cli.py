@@ -65,15 +65,18 @@ def test_a_recording_stopped_by_sigterm_is_closed_and_replays(tmp_path):
 
 
 def test_a_killed_recording_is_recovered_by_recover_bag(tmp_path):
-    """SIGKILL (or a power cut) leaves no metadata.yaml and a last chunk cut short; recover-bag saves the rest."""
+    """SIGKILL (or a power cut) leaves no metadata.yaml and the open chunk unwritten. The recorder puts its messages
+    on disk every second, so even small ones (joint states: 1 MB would be half a minute of them) survive, and
+    recover-bag saves them."""
     demo = tmp_path / "demo"
     assert cli("make-demo-bag", str(demo)).returncode == 0
-    rec = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "record", str(tmp_path / "rec")],
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    rec = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "record", str(tmp_path / "rec"), "--topic",
+                            "/joint_states"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     time.sleep(3.0)
-    play = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "replay", str(demo), "--rate", "4.0"],
+    play = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "replay", str(demo), "--rate", "2.0"],
                           capture_output=True, text=True, timeout=60)
     assert play.returncode == 0, play.stderr
+    time.sleep(2.0)  # past the next flush
     rec.kill()
     rec.communicate(timeout=30)
     assert not (tmp_path / "rec" / "metadata.yaml").exists()
@@ -81,8 +84,8 @@ def test_a_killed_recording_is_recovered_by_recover_bag(tmp_path):
     assert refused.returncode == 2 and "afforddex recover-bag" in refused.stderr, refused.stderr
     res = cli("recover-bag", str(tmp_path / "rec"))
     assert res.returncode == 0 and "recovered" in res.stdout, res.stdout + res.stderr
-    recovered = [m for m in read_messages(tmp_path / "rec_recovered") if m[0] == "/camera/depth/image_raw"]
-    assert len(recovered) >= 1, res.stdout  # the frames written before the kill
+    joints = [m for m in read_messages(tmp_path / "rec_recovered") if m[0] == "/joint_states"]
+    assert len(joints) > 50, res.stdout  # the demo bag has 109; the first may pass during discovery
 
 
 def test_bench_fusion_prints_its_figures():
