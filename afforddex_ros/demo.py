@@ -31,6 +31,7 @@ from afforddex_msgs.msg import TrajectoryControllerStatus
 from afforddex_ros.conversions import s_to_duration, time_to_s
 from afforddex_ros.params import float_list
 from afforddex_ros.ros_env import isolated_ros_env
+from afforddex_ros.stop_signals import Stopped, rclpy_init_without_signals, signals_raise_stopped
 
 ARM_OFFSET = np.array([0.30, -0.20, 0.25, 0.40, -0.30, 0.50])  # rad, added to the start pose
 HAND_GRASP = np.array([0.0, 1.0, 0.8, 0.6, 0.0, 1.0, 0.8, 0.6, 0.0, 1.0, 0.8, 0.6, 1.2, 0.6, 0.4, 0.4])  # model rad
@@ -134,23 +135,30 @@ def run_demo(timeout: float = 30.0, isolate: bool = True) -> int:
     launch = Launcher(load_launch_file(share_path("launch/mock_hardware.yaml")), env=env)
     console.print(f"[bold]AffordDex demo[/]: mock Gen3 + LEAP drivers (ROS_DOMAIN_ID={env.get('ROS_DOMAIN_ID', '0')})")
     launch.start()
-    rclpy.init()
+    rclpy_init_without_signals()
     client = DemoClient()
     executor = SingleThreadedExecutor()
     executor.add_node(client)
     spin = threading.Thread(target=executor.spin, daemon=True)
     spin.start()
-    try:
-        ok = _drive(client, console, timeout)
-    except TimeoutError as exc:
-        console.print(f"[bold red]demo failed[/]: {exc}")
-        ok = False
-    finally:
-        executor.shutdown()
-        spin.join(timeout=5.0)
-        client.destroy_node()
-        rclpy.try_shutdown()
-        code = launch.stop()
+    stopped: Stopped | None = None
+    with signals_raise_stopped():  # Ctrl-C or SIGTERM: the drivers are stopped all the same
+        try:
+            ok = _drive(client, console, timeout)
+        except TimeoutError as exc:
+            console.print(f"[bold red]demo failed[/]: {exc}")
+            ok = False
+        except Stopped as exc:
+            console.print(f"[bold red]demo {exc}[/]")
+            stopped, ok = exc, False
+        finally:
+            executor.shutdown()
+            spin.join(timeout=5.0)
+            client.destroy_node()
+            rclpy.try_shutdown()
+            code = launch.stop()
     if code not in (0, None):
         console.print(f"[red]launcher ended with status {code}: {launch.reason}[/]")
+    if stopped is not None:
+        return stopped.exit_code
     return 0 if ok and code in (0, None) else 1

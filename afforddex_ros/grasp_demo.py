@@ -54,6 +54,7 @@ from afforddex_ros.planner_msgs import affordance_from_cloud
 from afforddex_ros.recorder import TopicRecorder
 from afforddex_ros.ros_env import isolated_ros_env
 from afforddex_ros.service_call import call_with_resend
+from afforddex_ros.stop_signals import Stopped, rclpy_init_without_signals, signals_raise_stopped
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 REPLAYED = [Topics.depth, Topics.info, Topics.pose]  # the twin publishes the arm's own /joint_states
@@ -306,7 +307,7 @@ def run_grasp_demo(cfg: DemoConfig = DemoConfig()) -> int:
     make_demo_bag(run_dir / "demo_bag")
     log = (run_dir / "nodes.log").open("w")
     launch = Launcher(load_launch_file(share_path("launch/demo.yaml")), output=log, env=env).start()
-    rclpy.init()
+    rclpy_init_without_signals()
     client = DemoClient()
     recorder = TopicRecorder(client, run_dir / "run_mcap", RECORDED)
     executor = MultiThreadedExecutor(num_threads=4)
@@ -320,19 +321,23 @@ def run_grasp_demo(cfg: DemoConfig = DemoConfig()) -> int:
             time.sleep(0.2)
 
     threading.Thread(target=discover, daemon=True).start()
-    try:
-        _drive(client, cfg, report, env, log, say)
-    except StepFailed as exc:
-        report.error = str(exc)
-    finally:
-        stop_discovery.set()
-        recorder.close()
-        executor.shutdown()
-        spin.join(timeout=5.0)
-        client.destroy_node()
-        rclpy.try_shutdown()
-        code = launch.stop()
-        log.close()
+    stopped: Stopped | None = None
+    with signals_raise_stopped():  # Ctrl-C or SIGTERM: the nodes are stopped and the report written all the same
+        try:
+            _drive(client, cfg, report, env, log, say)
+        except StepFailed as exc:
+            report.error = str(exc)
+        except Stopped as exc:
+            stopped, report.error = exc, str(exc)
+        finally:
+            stop_discovery.set()
+            recorder.close()
+            executor.shutdown()
+            spin.join(timeout=5.0)
+            client.destroy_node()
+            rclpy.try_shutdown()
+            code = launch.stop()
+            log.close()
     report.steps["total"] = time.perf_counter() - start
     (run_dir / "report.json").write_text(json.dumps({
         "command": cfg.command, "instruction": report.instruction, "planner_stages_s": report.stages,
@@ -343,11 +348,14 @@ def run_grasp_demo(cfg: DemoConfig = DemoConfig()) -> int:
         say(f"[bold red]demo failed[/]: {report.error}")
         say(f"node output: {run_dir / 'nodes.log'}")
     say("steps: " + ", ".join(f"{k} {v:.1f} s" for k, v in report.steps.items()))
+    written = [run_dir / n for n in ("affordance.png", "chosen_grasp.png", "report.json") if (run_dir / n).exists()]
+    plan = run_dir / "plan.npz"
     say(f"recorded {sum(recorder.counts.values())} messages on {sum(1 for v in recorder.counts.values() if v)} "
-        f"topics to {run_dir / 'run_mcap'}; wrote {run_dir / 'affordance.png'}"
-        + (f", {run_dir / 'chosen_grasp.png'}" if report.lifted else "") + f", {run_dir / 'report.json'}, "
-        f"{run_dir / 'plan.npz'} (afforddex view {run_dir / 'plan.npz'})")
+        f"topics to {run_dir / 'run_mcap'}; wrote " + ", ".join(str(p) for p in written)
+        + (f", {plan} (afforddex view {plan})" if plan.exists() else ""))
     if code not in (0, None):
         say(f"[red]launcher ended with status {code}: {launch.reason}[/]")
     say("[bold green]object lifted: demo passed[/]" if report.lifted else "[bold red]object not lifted: demo failed[/]")
+    if stopped is not None:
+        return stopped.exit_code
     return 0 if report.lifted and not report.error else 1

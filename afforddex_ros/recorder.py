@@ -4,7 +4,6 @@ record of its run (TopicRecorder on a node of its own)."""
 from __future__ import annotations
 
 import os
-import signal
 import threading
 import time
 from pathlib import Path
@@ -12,11 +11,11 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from afforddex_core.perception.bags import TYPESTORE
 from afforddex_ros.msg_types import message_class
+from afforddex_ros.stop_signals import rclpy_init_without_signals, stop_signals
 
 
 class TopicRecorder:
@@ -80,14 +79,18 @@ class TopicRecorder:
 
 def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: float = 10.0, flush_s: float = 1.0) -> int:
     """Record until `duration` s have passed (0: none) or SIGINT / SIGTERM comes; either way the bag is closed,
-    so its metadata is written and it replays. Every `flush_s` the messages so far go to disk. (rclpy's own handlers would shut the context down on SIGTERM and
-    leave the loop waiting for a SIGINT that it then ignores: the bag was never closed.)"""
+    so its metadata is written and it replays. Every `flush_s` the messages so far go to disk."""
     if bag.exists():
         print(f"error: {bag} exists; choose a new bag folder")
         return 2
-    stop = threading.Event()
-    previous = {sig: signal.signal(sig, lambda _s, _f: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()  # set by SIGINT / SIGTERM; a flag, not an exception, so no write is cut in two
+    with stop_signals(lambda _signum: stop.set()):
+        return _record(bag, topics, duration, discover_s, flush_s, stop)
+
+
+def _record(bag: Path, topics: list[str], duration: float, discover_s: float, flush_s: float,
+            stop: threading.Event) -> int:
+    rclpy_init_without_signals()
     node = rclpy.create_node("afforddex_recorder")
     recorder = TopicRecorder(node, bag, topics)
     executor = SingleThreadedExecutor()
@@ -116,8 +119,6 @@ def record(bag: Path, topics: list[str], duration: float = 0.0, discover_s: floa
         recorder.close()
         node.destroy_node()
         rclpy.try_shutdown()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
     print("recorded " + ", ".join(f"{t}: {n}" for t, n in recorder.counts.items()) + f" to {bag}")
     return 0
 

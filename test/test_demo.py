@@ -4,6 +4,7 @@ lifts the mug and leaves its outputs; the drivers-only demo reports its tracking
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -44,3 +45,27 @@ def test_drivers_demo_runs_and_passes():
     assert "demo passed" in out and "max tracking error during motion" in out
     assert "[mock_gen3_driver]" in out and "[mock_leap_driver]" in out
     assert "all nodes stopped" in out
+
+
+def test_a_demo_stopped_by_sigterm_stops_its_nodes_and_writes_its_report(tmp_path):
+    """A stopped demo (Ctrl-C, SIGTERM from a process manager) ends with the shell's code for the signal, its nodes
+    stopped and its report written (before: rclpy shut its context under the running steps, a traceback ended it and
+    the report was lost)."""
+    demo = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "demo", "--out", str(tmp_path)], cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines = []
+    for line in demo.stdout:  # wait until the suite's nodes are up
+        lines.append(line)
+        if "suite up" in line:
+            break
+    children = subprocess.run(["ps", "-o", "pid=", "--ppid", str(demo.pid)], capture_output=True, text=True).stdout
+    pids = [int(p) for p in children.split()]
+    assert len(pids) >= 6, "".join(lines)
+    demo.send_signal(signal.SIGTERM)
+    out = "".join(lines) + demo.communicate(timeout=120)[0]
+    assert demo.returncode == 128 + signal.SIGTERM, out[-5000:]
+    assert "demo failed: stopped by SIGTERM" in out, out[-5000:]
+    report = json.loads((next(tmp_path.glob("run_*")) / "report.json").read_text())
+    assert report["error"] == "stopped by SIGTERM" and not report["lifted"]
+    alive = [p for p in pids if Path(f"/proc/{p}").exists()]
+    assert not alive, f"nodes left running: {alive}"
