@@ -76,6 +76,7 @@ class CloudFusion(Node):
         self.capturing = self.mode == "sliding_window"
         self.intrinsics = None
         self.received = {"depth": 0, "camera_info": 0, "pose": 0}
+        self._distortion_warned: tuple[float, ...] = ()
         self.published = 0  # fused clouds published
         self.last_result: tuple[bool, str] | None = None
         self.cloud_pub = self.create_publisher(PointCloud2, cloud_topic, LATCHED)
@@ -100,7 +101,19 @@ class CloudFusion(Node):
         except FrameError as exc:
             self._skip(exc)
             return
+        self._warn_of_distortion(msg)
         self._process_pending()
+
+    def _warn_of_distortion(self, msg: CameraInfo) -> None:
+        """Once per set of coefficients: the frames are back-projected with K alone (as depth_image_proc does), which
+        is right for a rectified depth image only."""
+        d = tuple(float(v) for v in msg.d)
+        if any(abs(v) > 1e-9 for v in d) and d != self._distortion_warned:
+            self._distortion_warned = d
+            self.get_logger().warning(
+                f"camera info has distortion ({msg.distortion_model or 'no model'}, D = {[round(v, 5) for v in d]}): "
+                "cloud_fusion back-projects with K alone, so the depth image must be rectified (the driver's rectified "
+                "stream, or image_proc); an unrectified one bends the cloud towards its edges")
 
     def on_pose(self, msg: PoseStamped) -> None:
         self.received["pose"] += 1

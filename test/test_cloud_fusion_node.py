@@ -176,6 +176,11 @@ def test_bad_frames_are_skipped_counted_and_the_next_good_frame_fuses(probe, lau
         wait_for(lambda: counts() == expected, 10, "the expected skip counts")
     finally:
         print("skip counts on /diagnostics:", counts())
+    distorted = _info(k, t0 + 29)
+    distorted.distortion_model, distorted.d = "plumb_bob", [0.1, -0.05, 0.0, 0.0, 0.01]
+    for _ in range(3):  # K is still used; the node says once that it assumes a rectified image
+        pubs["info"].publish(distorted)
+    wait_for(lambda: "camera info has distortion (plumb_bob" in lp.output(), 10, "the distortion warning")
     for i, pose in enumerate(views):  # then good frames fuse
         t = t0 + 30 + i
         pubs["pose"].publish(_pose(pose, t))
@@ -186,6 +191,7 @@ def test_bad_frames_are_skipped_counted_and_the_next_good_frame_fuses(probe, lau
     assert res.success and res.message.startswith("fused 5 frames"), res.message
     assert lp.proc.poll() is None, "cloud_fusion must keep running"
     out = lp.output()
+    assert out.count("camera info has distortion") == 1
     for reason in ("no CameraInfo", "no camera pose received", "unsupported depth encoding", "CameraInfo says",
                    "of the pixels have depth", "ms from the frame", "NaN/inf"):
         assert reason in out, reason
