@@ -55,7 +55,10 @@ def _arm_check(base_pose: str, table_z: float | None):
 
 
 def plan(
-    cloud: Path = typer.Option(..., help="scene cloud: .npy (N x 3), .npz (points), .ply or .pcd; world frame, z up"),
+    cloud: Path = typer.Option(..., help="scene cloud: .npy (N x 3), .npz (points), .ply, .pcd, or a recorded bag "
+                               "folder (its last PointCloud2); world frame, z up"),
+    cloud_topic: str = typer.Option(None, help="the bag's cloud topic (default: /afforddex/scene_cloud, or the bag's "
+                                    "only PointCloud2 topic)"),
     command: str = typer.Option(..., help='what to do, e.g. "use the mug by its handle"'),
     grasps: int = typer.Option(8, min=1, max=256, help="how many grasps"),
     png: Path = typer.Option(Path("plan.png"), help="where to draw the affordance and the best grasps"),
@@ -87,7 +90,7 @@ def plan(
         if not math.isfinite(table_top_z):
             raise ValueError(f"--table-top-z must be a finite height (m), got {table_top_z}")
         reach = None if base_pose is None else _arm_check(base_pose, None if no_table else table_top_z)
-        points = read_cloud(cloud)
+        points = read_cloud(cloud, cloud_topic)
         planner = _planner(afm, gfm, iterations, 10, 20, seed, None if no_table else table_top_z, compiled,
                            gfm_temperature, reach, fixtures)
         result = planner.plan(points, command=command, num_grasps=grasps)

@@ -1,4 +1,5 @@
-"""Reading scene clouds from files: .npy (N x 3), .npz (a `points` array), .ply / .pcd (open3d)."""
+"""Reading scene clouds from files: .npy (N x 3), .npz (a `points` array), .ply / .pcd (open3d), or a rosbag2 bag
+folder (its last PointCloud2: `bag_clouds`)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,16 @@ from afforddex_core import input_limits
 from afforddex_core.input_limits import check_size
 
 
-def read_cloud(path: str | Path) -> np.ndarray:
-    """(N, 3) float32 points; raises ValueError with the reason for a file that holds no usable cloud."""
+def read_cloud(path: str | Path, topic: str | None = None) -> np.ndarray:
+    """(N, 3) float32 points; raises ValueError with the reason for a file that holds no usable cloud. A folder is
+    read as a rosbag2 bag: the last cloud on `topic` (default: the scene cloud's, or the bag's only cloud topic)."""
     path = Path(path)
+    if path.is_dir():
+        from afforddex_core.perception.bag_clouds import last_bag_cloud
+
+        return last_bag_cloud(path, topic)
+    if topic is not None:
+        raise ValueError(f"{path}: a cloud topic is given, but this is not a bag folder")
     if not path.is_file():
         raise FileNotFoundError(f"no cloud file at {path}")
     check_size(path, input_limits.MAX_CLOUD_FILE_BYTES, "cloud file")
@@ -27,7 +35,8 @@ def read_cloud(path: str | Path) -> np.ndarray:
         if not len(pts):
             raise ValueError(f"{path}: open3d read no points from it (an empty cloud, or not a {suffix} point cloud)")
     else:
-        raise ValueError(f"{path}: unknown cloud format {suffix!r} (use .npy, .npz, .ply or .pcd)")
+        hint = " (for a bag, give its folder)" if suffix in (".mcap", ".db3", ".yaml") else ""
+        raise ValueError(f"{path}: unknown cloud format {suffix!r} (use .npy, .npz, .ply, .pcd or a bag folder){hint}")
     pts = np.asarray(pts)
     if pts.ndim != 2 or pts.shape[1] < 3:
         raise ValueError(f"{path}: expected N x 3 points, got shape {pts.shape}")
