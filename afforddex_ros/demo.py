@@ -31,7 +31,12 @@ from afforddex_msgs.msg import TrajectoryControllerStatus
 from afforddex_ros.conversions import s_to_duration, time_to_s
 from afforddex_ros.params import float_list
 from afforddex_ros.ros_env import isolated_ros_env
-from afforddex_ros.stop_signals import Stopped, rclpy_init_without_signals, signals_raise_stopped
+from afforddex_ros.stop_signals import (
+    Stopped,
+    ignore_stop_signals,
+    rclpy_init_without_signals,
+    signals_raise_stopped,
+)
 
 ARM_OFFSET = np.array([0.30, -0.20, 0.25, 0.40, -0.30, 0.50])  # rad, added to the start pose
 HAND_GRASP = np.array([0.0, 1.0, 0.8, 0.6, 0.0, 1.0, 0.8, 0.6, 0.0, 1.0, 0.8, 0.6, 1.2, 0.6, 0.4, 0.4])  # model rad
@@ -152,6 +157,7 @@ def run_demo(timeout: float = 30.0, isolate: bool = True) -> int:
             console.print(f"[bold red]demo {exc}[/]")
             stopped, ok = exc, False
         finally:
+            ignore_stop_signals()  # the drivers' stop must finish (bounded by the launcher's grace)
             executor.shutdown()
             spin.join(timeout=5.0)
             client.destroy_node()

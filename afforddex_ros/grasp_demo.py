@@ -54,7 +54,12 @@ from afforddex_ros.planner_msgs import affordance_from_cloud
 from afforddex_ros.recorder import TopicRecorder
 from afforddex_ros.ros_env import isolated_ros_env
 from afforddex_ros.service_call import call_with_resend
-from afforddex_ros.stop_signals import Stopped, rclpy_init_without_signals, signals_raise_stopped
+from afforddex_ros.stop_signals import (
+    Stopped,
+    ignore_stop_signals,
+    rclpy_init_without_signals,
+    signals_raise_stopped,
+)
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 REPLAYED = [Topics.depth, Topics.info, Topics.pose]  # the twin publishes the arm's own /joint_states
@@ -330,6 +335,7 @@ def run_grasp_demo(cfg: DemoConfig = DemoConfig()) -> int:
         except Stopped as exc:
             stopped, report.error = exc, str(exc)
         finally:
+            ignore_stop_signals()  # the nodes' stop, the bag and the report must finish (each bounded)
             stop_discovery.set()
             recorder.close()
             executor.shutdown()
@@ -338,11 +344,11 @@ def run_grasp_demo(cfg: DemoConfig = DemoConfig()) -> int:
             rclpy.try_shutdown()
             code = launch.stop()
             log.close()
-    report.steps["total"] = time.perf_counter() - start
-    (run_dir / "report.json").write_text(json.dumps({
-        "command": cfg.command, "instruction": report.instruction, "planner_stages_s": report.stages,
-        "steps_s": report.steps, "attempts": [a.__dict__ for a in report.attempts], "lifted": report.lifted,
-        "error": report.error, "recorded": recorder.counts}, indent=1))
+        report.steps["total"] = time.perf_counter() - start
+        (run_dir / "report.json").write_text(json.dumps({
+            "command": cfg.command, "instruction": report.instruction, "planner_stages_s": report.stages,
+            "steps_s": report.steps, "attempts": [a.__dict__ for a in report.attempts], "lifted": report.lifted,
+            "error": report.error, "recorded": recorder.counts}, indent=1))
     shutil.rmtree(run_dir / "demo_bag", ignore_errors=True)  # made again by every run; the MCAP keeps what was sent
     if report.error:
         say(f"[bold red]demo failed[/]: {report.error}")

@@ -16,7 +16,11 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None, threads
     """Create the node, spin until SIGINT/SIGTERM or an exit request, and shut down cleanly.
     `threads` > 1 spins a multi-threaded executor (nodes with long-running action goals). A parameter given
     to the node that it does not have (a typo) is named in a warning: ROS itself ignores it silently."""
-    rclpy.init(args=sys.argv if args is None else args)
+    try:
+        rclpy.init(args=sys.argv if args is None else args)
+    except Exception as exc:  # rcl refuses the arguments (a parameter file it cannot parse, a bad remapping): say so
+        print(f"fatal: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+        return 2
     node = None
     code = 0
     try:

@@ -51,8 +51,14 @@ def signals_raise_stopped() -> AbstractContextManager[None]:
     cleanup it leads to (bounded by its own timeouts) is not cut short."""
 
     def raise_stopped(signum: int) -> None:
-        for sig in SIGNALS:
-            signal.signal(sig, signal.SIG_IGN)
+        ignore_stop_signals()
         raise Stopped(signum)
 
     return stop_signals(raise_stopped)
+
+
+def ignore_stop_signals() -> None:
+    """SIGINT and SIGTERM are ignored until the surrounding `stop_signals` context ends: the first line of a cleanup
+    that must finish, so that a stop coming while it runs does not cut it short."""
+    for sig in SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)

@@ -104,6 +104,45 @@ def test_malformed_launch_descriptions_are_refused_clearly(tmp_path: Path, data,
         parse_launch(data, tmp_path)
 
 
+@pytest.mark.parametrize("text, message", [
+    ("drv: [\n", "is not valid YAML"),
+    ("drv:\n  rate_hz: 50.0\n", "section 'drv' needs a ros__parameters mapping"),
+    ("- 1\n", "must map node names to sections"),
+])
+def test_a_parameter_file_rcl_could_not_read_is_refused_before_any_node_starts(tmp_path: Path, text, message):
+    (tmp_path / "p.yaml").write_text(text)
+    with pytest.raises(LaunchFileError, match=message):
+        parse_launch({"nodes": [{"name": "drv", "executable": "x", "parameters": "p.yaml"}]}, tmp_path)
+
+
+@pytest.mark.parametrize("sections, namespace, warned", [
+    ({"drv": {}}, "", False), ({"/drv": {}}, "", False), ({"/**": {}}, "", False),
+    ({"/arm": {"drv": {}}}, "arm", False),  # nested namespaces, as rcl reads them
+    ({"/arm/drv": {}}, "arm", False),
+    ({"drvv": {}}, "", True),  # a mistyped section: ROS would start the node without these values
+    ({"/arm": {"drv": {}}}, "", True),
+])
+def test_a_parameter_file_without_the_nodes_section_is_named_at_launch(tmp_path: Path, sections, namespace, warned):
+    def with_parameters(tree: dict) -> dict:
+        return {k: (with_parameters(v) if v else {"ros__parameters": {"rate_hz": 50.0}}) for k, v in tree.items()}
+
+    (tmp_path / "p.yaml").write_text(yaml.safe_dump(with_parameters(sections)))
+    node = parse_launch({"nodes": [{"name": "drv", "executable": "x", "namespace": namespace,
+                                    "parameters": "p.yaml"}]}, tmp_path).nodes[0]
+    assert bool(node.warnings) == warned, node.warnings
+    if warned:
+        assert "has no section for this node" in node.warnings[0] and "'drv'" in node.warnings[0]
+
+
+def test_the_launcher_says_which_parameter_file_misses_its_node(launch, tmp_path: Path):
+    (tmp_path / "typo.yaml").write_text(yaml.safe_dump({"mock_leap_drivr": {"ros__parameters": {"rate_hz": 50.0}}}))
+    entry = driver("mock_leap_driver")
+    entry["parameters"] = [str(tmp_path / "typo.yaml")]
+    lp = launch([entry])
+    wait_for(lambda: "started mock_leap_driver" in lp.output(), 30, "the node's start")
+    assert "[launch] warning: mock_leap_driver: parameter file" in lp.output()
+
+
 def test_the_shipped_launch_file_parses():
     desc = load_launch_file(PARAMS.parents[1] / "launch" / "mock_hardware.yaml")
     assert [n.name for n in desc.nodes] == ["mock_gen3_driver", "mock_leap_driver"]
@@ -116,6 +155,10 @@ def test_the_shipped_launch_file_parses():
     twin = load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml", {"hardware": "twin"})
     assert [n.name for n in twin.nodes] == ["sim_world", "intention", "affordance", "grasp_generation",
                                             "grasp_dispatch", "cloud_fusion", "robot_description"]
+    for arguments in ({}, {"hardware": "twin"}, {"hardware": "real"}):  # the shipped files reach every node
+        assert not [n.warnings for n in load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml",
+                                                         arguments).nodes if n.warnings]
+    assert not [n.warnings for n in load_launch_file(PARAMS.parents[1] / "launch" / "demo.yaml").nodes if n.warnings]
     with pytest.raises(LaunchFileError, match="unknown launch arguments"):
         load_launch_file(PARAMS.parents[1] / "launch" / "afforddex.yaml", {"hardwar": "twin"})
 

@@ -51,6 +51,7 @@ class NodeSpec:
     exit_ends_launch: bool = False
     env: dict[str, str] = field(default_factory=dict)
     args: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = ()  # what the launcher says before it starts the node (a parameter file without its section)
 
 
 @dataclass(frozen=True)
@@ -88,12 +89,15 @@ def _node(raw: Any, index: int, base: Path) -> NodeSpec:
     if not isinstance(params, list):
         raise LaunchFileError(f"{where}: 'parameters' must be a file, a mapping or a list of them")
     files: list[Path] = []
+    warnings: list[str] = []
     inline: dict[str, Any] = {}
     for p in params:
         if isinstance(p, str):
             path = (base / p).resolve() if not Path(p).is_absolute() else Path(p)
             if not path.is_file():
                 raise LaunchFileError(f"{where}: parameter file {path} does not exist")
+            unused = check_parameter_file(path, raw["name"], str(raw.get("namespace", "") or ""), where)
+            warnings += [unused] if unused else []
             files.append(path)
         elif isinstance(p, dict):
             inline.update(p)
@@ -127,6 +131,7 @@ def _node(raw: Any, index: int, base: Path) -> NodeSpec:
         exit_ends_launch=bool(raw.get("exit_ends_launch", False)),
         env={str(k): str(v) for k, v in env.items()},
         args=tuple(str(a) for a in args),
+        warnings=tuple(warnings),
     )
 
 
@@ -150,6 +155,42 @@ def parse_launch(data: Any, base: Path, overrides: dict[str, str] | None = None)
     if dupes:
         raise LaunchFileError(f"node names must be unique, repeated: {dupes}")
     return LaunchDescription(nodes=nodes)
+
+
+def check_parameter_file(path: Path, name: str, namespace: str, where: str) -> str:
+    """Refuse a parameter file rcl could not read (the node would stop at start on its parse error); return a
+    warning when it has no section for the node (`/**`, the node's name or full name, or a pattern with `*`): ROS
+    then starts the node without the file's values and says nothing, the mark of a mistyped section name. (A file
+    shared by several nodes may lack some of them on purpose, so this is a warning, not an error.)"""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise LaunchFileError(f"{where}: parameter file {path} is not valid YAML: {exc}") from exc
+    if not isinstance(data, dict) or not data:
+        raise LaunchFileError(f"{where}: parameter file {path} must map node names to sections (NODE: {{ros__parameters: "
+                              "{...}}, or /** for every node)")
+    sections = _node_sections(data, "", path, where)
+    full = f"/{namespace.strip('/')}/{name}" if namespace.strip("/") else f"/{name}"
+    if any("*" in section or section.strip("/") in (name, full.strip("/")) for section in sections):
+        return ""
+    return (f"parameter file {path} has no section for this node, so none of its values reach it (its sections: "
+            f"{sorted(sections)}; this node's is {name!r}, or /** for every node)")
+
+
+def _node_sections(data: dict, prefix: str, path: Path, where: str) -> list[str]:
+    """The node names of a parameter file's sections: keys over a ros__parameters mapping, nested keys (namespaces,
+    as rcl reads them) joined with '/'."""
+    names = []
+    for key, body in data.items():
+        name = f"{prefix}/{str(key).strip('/')}" if prefix else str(key)
+        if isinstance(body, dict) and "ros__parameters" in body:
+            names.append(name)
+        elif isinstance(body, dict) and body and all(isinstance(v, dict) for v in body.values()):
+            names += _node_sections(body, name, path, where)
+        else:
+            raise LaunchFileError(f"{where}: parameter file {path}: section {name!r} needs a ros__parameters mapping "
+                                  "under it")
+    return names
 
 
 def load_launch_file(path: str | Path, overrides: dict[str, str] | None = None) -> LaunchDescription:

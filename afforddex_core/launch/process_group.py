@@ -170,6 +170,8 @@ class Launcher:
         try:
             with self._lock:
                 for child in self._children:
+                    for warning in child.spec.warnings:
+                        self.log(f"warning: {child.spec.name}: {warning}")
                     self._spawn(child)
             started.set()
             while not self._stop_requested.wait(0.05):
