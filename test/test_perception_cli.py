@@ -47,16 +47,21 @@ def test_record_what_replay_publishes(tmp_path):
     assert all(raw in originals for _, _, _, raw in joints), "recorded messages must be the replayed bytes"
 
 
-def test_a_recording_stopped_by_sigterm_is_closed_and_replays(tmp_path):
-    """A process manager or `timeout` stops with SIGTERM: the bag must still get its metadata (it hung before)."""
+def _recording_of_a_replay(tmp_path, rate: float) -> subprocess.Popen:
+    """`afforddex record` of /joint_states, still running, after the demo bag was replayed into it."""
     demo = tmp_path / "demo"
     assert cli("make-demo-bag", str(demo)).returncode == 0
     rec = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "record", str(tmp_path / "rec"), "--topic",
                             "/joint_states"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    time.sleep(3.0)
-    play = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "replay", str(demo), "--rate", "4.0"],
-                          capture_output=True, text=True, timeout=60)
+    time.sleep(3.0)  # the recorder discovers the topic as it appears
+    play = cli("replay", str(demo), "--rate", str(rate), timeout=60)
     assert play.returncode == 0, play.stderr
+    return rec
+
+
+def test_a_recording_stopped_by_sigterm_is_closed_and_replays(tmp_path):
+    """A process manager or `timeout` stops with SIGTERM: the bag must still get its metadata (it hung before)."""
+    rec = _recording_of_a_replay(tmp_path, 4.0)
     rec.send_signal(signal.SIGTERM)
     out, _ = rec.communicate(timeout=30)
     assert rec.returncode == 0, out
@@ -68,14 +73,7 @@ def test_a_killed_recording_is_recovered_by_recover_bag(tmp_path):
     """SIGKILL (or a power cut) leaves no metadata.yaml and the open chunk unwritten. The recorder puts its messages
     on disk every second, so even small ones (joint states: 1 MB would be half a minute of them) survive, and
     recover-bag saves them."""
-    demo = tmp_path / "demo"
-    assert cli("make-demo-bag", str(demo)).returncode == 0
-    rec = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "record", str(tmp_path / "rec"), "--topic",
-                            "/joint_states"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    time.sleep(3.0)
-    play = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "replay", str(demo), "--rate", "2.0"],
-                          capture_output=True, text=True, timeout=60)
-    assert play.returncode == 0, play.stderr
+    rec = _recording_of_a_replay(tmp_path, 2.0)
     time.sleep(2.0)  # past the next flush
     rec.kill()
     rec.communicate(timeout=30)
