@@ -20,6 +20,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2
@@ -121,12 +122,24 @@ class GraspDispatch(Node):
                 "FollowJointTrajectory action of the Gen3 controller"))
         self.hand_pub = self.create_publisher(JointState, hand_cmd, 10)
         self._busy = threading.Lock()
+        self._stopping = threading.Event()  # set by on_stop_signal
         self._stop_sent = (0.0, _STOP_S)
         self._hold_on_return = threading.Event()  # set by a silence abort: a driver that was only stalled is stopped
         self.server = ActionServer(self, ExecuteGrasp, "/afforddex/execute_grasp", self.execute,
                                    goal_callback=self.on_goal, cancel_callback=self.on_cancel,
                                    callback_group=self.group)
         self.get_logger().info(f"grasp_dispatch ready: /afforddex/execute_grasp -> {arm_cmd} + {hand_cmd}")
+
+    def on_stop_signal(self) -> None:
+        """Stopped (Ctrl-C, SIGTERM) while a goal moves the arm: hold it where it is before the node goes; the
+        controller would otherwise run the rest of the trajectory it was sent, with no one watching it."""
+        self._stopping.set()  # the goal's loop sends nothing more, and no new goal is taken
+        if not self._busy.locked():
+            return
+        self.get_logger().warning("stopping with a grasp under way: holding the arm where it is")
+        self._hold_arm()
+        if self.follow is None and not self.arm_pub.wait_for_all_acked(Duration(seconds=1.0)):
+            self.get_logger().error("the arm's stop trajectory was not acknowledged within 1 s")
 
     def destroy_node(self) -> None:
         """Also take down the action server: rclpy leaves it answering goals after the node is gone."""
@@ -154,6 +167,8 @@ class GraspDispatch(Node):
             self._busy.release()
 
     def on_goal(self, _goal) -> GoalResponse:
+        if self._stopping.is_set():
+            return GoalResponse.REJECT
         if self._busy.locked():
             self.get_logger().warning("refusing a grasp goal: another one is executing (or the arm is being "
                                       "stopped after a silence abort)")
@@ -198,6 +213,11 @@ class GraspDispatch(Node):
                 self._see_arm_to_rest(*self._stop_sent)
                 handle.canceled()
                 return ExecuteGrasp.Result(success=False, message=f"canceled in the {last_phase or 'approach'} phase",
+                                           max_tracking_error=monitor.max_tracking_error)
+            if self._stopping.is_set():  # on_stop_signal has held the arm: send nothing more
+                handle.abort()
+                return ExecuteGrasp.Result(success=False, message=f"grasp_dispatch was stopped in the "
+                                           f"{last_phase or 'approach'} phase; the arm was held where it was",
                                            max_tracking_error=monitor.max_tracking_error)
             arm_msg, arm_rx = self.arm_state.get()
             _, hand_rx = self.hand_state.get()

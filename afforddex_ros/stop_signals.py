@@ -30,8 +30,8 @@ class Stopped(BaseException):
         return 128 + self.signum
 
 
-def rclpy_init_without_signals() -> None:
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+def rclpy_init_without_signals(args: list[str] | None = None) -> None:
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
 
 
 @contextmanager

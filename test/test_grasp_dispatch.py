@@ -293,6 +293,27 @@ def test_an_arm_driver_stalled_past_the_watchdog_is_held_when_it_returns(hardwar
     assert np.allclose(np.asarray(probe.messages("/joint_states")[-1].position), q), "the arm must stay put"
 
 
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_stopping_the_dispatcher_mid_motion_holds_the_arm(hardware, sig):
+    """grasp_dispatch stopped (SIGTERM from a process manager, Ctrl-C) while the arm moves: it holds the arm before it
+    goes, so the controller does not run the rest of the motion unwatched; the arm is at rest within 1 s and stays."""
+    probe, _, dispatch = hardware
+    pid = _driver_pid(dispatch, "grasp_dispatch")
+    run = GoalRun(probe, reachable_goal())
+    run.wait_moving()
+    wait_for(lambda: np.max(np.abs(probe.messages("/joint_states")[-1].velocity)) > 0.05, 1.0, "the arm moving")
+    sent_before, asked = len(probe.messages(TRAJ)), probe.now_s()
+    os.kill(pid, sig)
+    rest = wait_for(lambda: _resting_since(probe, asked, count=20), 10, "the arm at rest after the stop")
+    print(f"{signal.Signals(sig).name}: the arm at rest {rest - asked:.2f} s after the signal")
+    assert rest - asked <= 1.0
+    assert len(probe.messages(TRAJ)) == sent_before + 1, "one stop trajectory, nothing after it"
+    assert "holding the arm where it is" in dispatch.output()
+    q = np.asarray(probe.messages("/joint_states")[-1].position)
+    time.sleep(1.0)
+    assert np.allclose(np.asarray(probe.messages("/joint_states")[-1].position), q), "the arm must stay put"
+
+
 def test_unreachable_grasp_is_refused_before_any_motion(hardware):
     probe, _, _ = hardware
     far = reachable_goal().world_from_palm.copy()
