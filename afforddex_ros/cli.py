@@ -210,7 +210,8 @@ def recover_bag(
     from afforddex_core.perception.bag_recovery import recover_bag as run_recovery
     from afforddex_core.perception.bags import BagError
 
-    target = out or bag.with_name(bag.stem + "_recovered")
+    folder = bag.parent if bag.suffix == ".mcap" else bag
+    target = out or folder.with_name(folder.name + "_recovered")
     try:
         result = run_recovery(bag, target)
     except BagError as exc:

@@ -53,3 +53,5 @@ def test_what_cannot_be_recovered_is_refused_and_leaves_nothing(demo, tmp_path):
         recover_bag(demo, demo)
     with pytest.raises(BagError, match="does not exist"):
         recover_bag(tmp_path / "nothing", tmp_path / "out")
+    with pytest.raises(BagError, match="there is no folder"):
+        recover_bag(demo, tmp_path / "no" / "out")

@@ -48,6 +48,8 @@ def recover_bag(bag: str | Path, out: str | Path) -> Recovery:
     source, out = mcap_file(Path(bag)), Path(out)
     if out.exists():
         raise BagError(f"{out} exists; choose a new bag folder")
+    if not out.parent.is_dir():
+        raise BagError(f"there is no folder {out.parent} to write {out.name} in")
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
     conns: dict[int, object] = {}
