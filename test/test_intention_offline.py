@@ -64,6 +64,14 @@ def test_unknown_fields_have_zero_confidence_and_are_left_out_of_the_sentence(pa
     assert ins.confidence < 0.6
 
 
+def test_a_command_saying_two_directions_takes_the_first_less_sure_and_says_so(parser):
+    one = parser.parse("take the mug from the left")
+    both = parser.parse("take the mug from the left, no, from the right")
+    assert both.direction_view == one.direction_view == "left" and one.note == ""
+    assert "direction: 'left' and 'right' were said; the first, 'left', was taken" in both.note
+    assert both.slot_confidence["direction"] < one.slot_confidence["direction"]
+
+
 def test_inferred_slots_are_noted(parser):
     ins = parser.parse("use the hammer")
     assert ins.part == "handle" and "part 'handle' from table" in ins.note

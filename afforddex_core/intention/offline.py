@@ -3,6 +3,7 @@ correction, the semantic table, and MiniLM similarity for indirect requests."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -29,7 +30,8 @@ _GRAVITY_WORDS = ("above", "overhead", "underneath", "beneath", "top-down", "bot
 class Slot:
     value: str = UNKNOWN
     confidence: float = 0.0
-    how: str = ""  # said | typo | open | table | embedding
+    how: str = ""  # said | typo | open | table | embedding | conflict
+    note: str = ""  # why the slot is less sure than said (conflict)
 
     @property
     def known(self) -> bool:
@@ -158,6 +160,18 @@ class OfflineParser:
         return Slot(" ".join(words[-2:]) if len(words) > 1 else words[-1], OPEN, "open")
 
     def _direction(self, tokens: list[str]) -> Slot:
+        """The first direction said; when the command says others too ("from the left, no, from the right"), that
+        one still, less sure, with a note naming them all, so that a caller can ask again."""
+        said = list(dict.fromkeys(self._direction_mentions(tokens)))
+        if not said:
+            return Slot()
+        if len(said) == 1:
+            return Slot(said[0], SAID, "said")
+        listing = ", ".join(map(repr, said[:-1])) + f" and {said[-1]!r}"
+        return Slot(said[0], OPEN, "conflict", note=f"{listing} were said; the first, {said[0]!r}, was taken")
+
+    def _direction_mentions(self, tokens: list[str]) -> Iterator[str]:
+        """Every direction the command says, in order (one token may say one twice)."""
         lex = self.lex
         for i, tok in enumerate(tokens):
             if tok == "from":
@@ -168,17 +182,17 @@ class OfflineParser:
                     end = match_phrase(tokens, j, phrase)
                     if end is not None and (end == len(tokens) or tokens[end] in PUNCTUATION
                                             or tokens[end] in lex.stopwords or tokens[end] in lex.determiners):
-                        return Slot(name, SAID, "said")
+                        yield name
+                        break
             for phrase, name in lex.direction_phrases.items():
                 if match_phrase(tokens, i, phrase) is not None:
-                    return Slot(name, SAID, "said")
+                    yield name
             if tok in lex.direction_standalone:
                 prev = tokens[i - 1] if i > 0 else ""
                 at_end = i + 1 == len(tokens) or tokens[i + 1] in PUNCTUATION
                 if prev not in lex.determiners and prev not in ("on", "to", "at", "in") and (
                         at_end or tok in _GRAVITY_WORDS):
-                    return Slot(lex.direction_standalone[tok], SAID, "said")
-        return Slot()
+                    yield lex.direction_standalone[tok]
 
     def _intention(self, tokens: list[str], no_start: set[int], nouns: set[int]) -> tuple[Slot, set[int]]:
         """The strongest intention cue, and the words of all cues found."""
@@ -275,6 +289,7 @@ class OfflineParser:
             world_label, vector = view_to_world(direction.value, world_from_camera)
         slots = {"category": category, "intention": intention, "part": part, "direction": direction}
         notes = [f"{k} {s.value!r} from {s.how}" for k, s in slots.items() if s.how in ("table", "embedding", "typo")]
+        notes += [f"{k}: {s.note}" for k, s in slots.items() if s.note]
         return Instruction(
             category=category.value, intention=intention.value, part=part.value,
             direction=world_label, direction_view=direction.value if direction.known else "",
