@@ -15,8 +15,9 @@ data_app = typer.Typer(no_args_is_help=True, help="Build and inspect the open-se
 def data_build(
     out: Path = typer.Option(Path("dataset/release"), help="output directory (resumes when it exists)"),
     preset: str = typer.Option("default", help="default (the core categories x 20) | extra (the extra categories x 20) | tiny (tests) | large"),
-    categories: str = typer.Option("", help="comma-separated categories (default: the preset's)"),
-    objects_per_category: int = typer.Option(0, help="objects per category (default: the preset's)"),
+    categories: str = typer.Option("", help="comma-separated categories (default: the preset's); none: only the "
+                                   "--meshes objects"),
+    objects_per_category: int = typer.Option(0, min=0, help="objects per category (default: the preset's)"),
     first_index: int = typer.Option(0, help="each category's first object index: 20 builds new instances "
                                             "20, 21, ... beside the default release's 0-19"),
     hand: str = typer.Option("leap", help="leap | shadow"),
@@ -35,7 +36,9 @@ def data_build(
     try:
         plan = get_preset(preset)
         changes = {"hand": hand, "seed": seed, "first_index": first_index}
-        if categories:
+        if categories.strip().lower() == "none":
+            changes["categories"] = ()
+        elif categories:
             changes["categories"] = tuple(c.strip() for c in categories.split(",") if c.strip())
         if objects_per_category:
             changes["objects_per_category"] = objects_per_category

@@ -49,8 +49,8 @@ def test_force_closure_is_zero_for_opposed_contacts_and_not_for_one_sided():
 
 
 def test_groups_follow_the_semantic_table():
-    groups = groups_for("knife")
     sem = semantic_table()["knife"]
+    groups = groups_for(sem)
     assert {g.part for g in groups} == {"handle", "blade"}
     assert {g.direction for g in groups} == set(SYNTH_DIRECTIONS) and "down" not in SYNTH_DIRECTIONS
     blade = next(g for g in groups if g.part == "blade")

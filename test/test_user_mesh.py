@@ -3,21 +3,26 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 import torch
+import trimesh
 
 from afforddex_core.data.objects import ObjectError, sample_object
 from afforddex_core.data.objects.user_mesh import load_user_object
+from afforddex_core.data.semantics import semantics_of
+from afforddex_core.data.synthesis.groups import groups_for
 from afforddex_core.data.synthesis.hold_test import HoldTester
 from afforddex_core.hand.config import load_hand_config
 
 
-def _write(tmp_path, mesh, face_parts, parts, category="mug", name="mine"):
+def _write(tmp_path, mesh, face_parts, parts, category="mug", name="mine", **labels):
     mesh.export(tmp_path / f"{name}.obj")
     (tmp_path / f"{name}.json").write_text(json.dumps({"category": category, "parts": parts,
-                                                       "face_parts": list(map(int, face_parts))}))
+                                                       "face_parts": list(map(int, face_parts)), **labels}))
     return tmp_path / f"{name}.obj"
 
 
@@ -62,6 +67,27 @@ def test_bad_meshes_are_named(tmp_path, mug):
         load_user_object(tmp_path / "nothing.obj")
 
 
+BRICK = {"use": [], "hold": ["body"], "lift": ["body"], "handover": ["body"]}
+
+
+def test_a_new_category_brings_its_intentions_and_gets_groups_from_them(tmp_path):
+    box = trimesh.creation.box((0.05, 0.08, 0.12))
+    obj = load_user_object(_write(tmp_path, box, [0] * len(box.faces), ["body"], "brick", intentions=BRICK))
+    groups = groups_for(semantics_of(obj))
+    assert {g.part for g in groups} == {"body"} and all(g.intentions == ("hold", "lift", "handover") for g in groups)
+    cases = [({}, "'brick' is a new category, so say which parts each intention"),
+             ({"intentions": {**BRICK, "throw": ["body"]}}, "unknown intentions \\['throw'\\]"),
+             ({"intentions": {**BRICK, "hold": ["lid"]}}, "names parts it does not have: \\['lid'\\]"),
+             ({"intentions": dict.fromkeys(BRICK, [])}, "no part of brick is meaningful")]
+    for labels, message in cases:
+        with pytest.raises(ObjectError, match=message):
+            load_user_object(_write(tmp_path, box, [0] * len(box.faces), ["body"], "brick", name="bad", **labels))
+    mug = sample_object("mug", 0, 0)
+    with pytest.raises(ObjectError, match="known category, whose intentions come from the semantic table"):
+        load_user_object(_write(tmp_path, mug.labelled_mesh.mesh, mug.labelled_mesh.face_part, list(mug.parts),
+                                intentions=BRICK))
+
+
 def test_a_user_mesh_builds_into_the_release(tmp_path, mug):
     from afforddex_core.data.builder.plan import BuildPlan
     from afforddex_core.data.builder.runner import run_build
@@ -76,3 +102,19 @@ def test_a_user_mesh_builds_into_the_release(tmp_path, mug):
     assert summary.objects_done == 1 and summary.objects_failed == 0
     record = json.loads((tmp_path / "out" / "objects" / "user_mine.json").read_text())
     assert record["object"]["mesh"] == str(path) and record["object"]["name"] == "user_mine"
+
+
+def test_a_release_of_only_the_users_objects_of_a_new_category(tmp_path):
+    """`data build --meshes DIR --categories none`: the user's objects alone, a new category with its intentions."""
+    box = trimesh.creation.box((0.05, 0.08, 0.12))
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    _write(meshes, box, [0] * len(box.faces), ["body"], "brick", name="brick", intentions=BRICK)
+    cli = [sys.executable, "-m", "afforddex_ros.cli", "data", "build", "--categories", "none"]
+    refused = subprocess.run([*cli, "--out", str(tmp_path / "empty")], capture_output=True, text=True, timeout=120)
+    assert refused.returncode == 2 and "no categories or meshes" in refused.stderr, refused.stderr
+    done = subprocess.run([*cli, "--meshes", str(meshes), "--out", str(tmp_path / "out")], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0 and "1 objects made" in done.stdout, done.stdout + done.stderr
+    record = json.loads((tmp_path / "out" / "objects" / "user_brick.json").read_text())
+    assert record["grasps"] and all(set(g["intentions"]) <= {"hold", "lift", "handover"} for g in record["grasps"])

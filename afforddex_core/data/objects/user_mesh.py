@@ -7,7 +7,12 @@ centred in x and y) and a JSON file beside it:
      "support": "table"}                                                            # optional
 
 The mesh must be watertight and every face labelled with a listed part; a category of the semantic
-table must use its part names. The object's signed distance is sampled on a grid from the exact mesh
+table must use its part names. A new category also says which parts each intention is meaningful for
+(what semantics.yaml says of the known ones), so that its grasps get their intentions:
+
+    {"category": "brick", "parts": ["body"], "face_parts": [0, ...],
+     "intentions": {"use": [], "hold": ["body"], "lift": ["body"], "handover": ["body"]}}
+ The object's signed distance is sampled on a grid from the exact mesh
 (open3d) and interpolated differentiably; MuJoCo collides with the convex hull of each part.
 """
 
@@ -26,7 +31,7 @@ import trimesh
 from afforddex_core import input_limits
 from afforddex_core.data.objects.instance import LabelledMesh, ObjectError, ObjectInstance
 from afforddex_core.data.objects.supports import SUPPORTS
-from afforddex_core.data.semantics import semantic_table
+from afforddex_core.data.semantics import INTENTIONS, CategorySemantics, category_semantics, semantic_table
 from afforddex_core.hand.object_sdf import SdfGrid
 from afforddex_core.input_limits import check_size
 
@@ -52,6 +57,7 @@ class MeshObject(ObjectInstance):
     mesh: trimesh.Trimesh | None = field(default=None, compare=False)
     face_part: np.ndarray | None = field(default=None, compare=False)
     source: str = ""
+    semantics: CategorySemantics | None = field(default=None, compare=False)  # a new category's, from its JSON
 
     @property
     def name(self) -> str:
@@ -122,6 +128,20 @@ def load_user_object(mesh_path: Path, labels_path: Path | None = None, index: in
     if known is not None and set(parts) - set(known.parts):
         raise ObjectError(f"{name}: category {category} has parts {list(known.parts)}; "
                           f"{sorted(set(parts) - set(known.parts))} are not among them")
+    semantics = None  # a known category's come from the table
+    if known is not None and "intentions" in labels:
+        raise ObjectError(f"{labels_path.name}: {category} is a known category, whose intentions come from the "
+                          "semantic table; leave 'intentions' out")
+    if known is None:
+        if "intentions" not in labels:
+            raise ObjectError(f"{labels_path.name}: {category!r} is a new category, so say which parts each intention "
+                              f"is meaningful for, e.g. \"intentions\": {{\"use\": [\"{parts[0]}\"], \"hold\": "
+                              f"[\"{parts[0]}\"], \"lift\": [\"{parts[0]}\"], \"handover\": [\"{parts[0]}\"]}} "
+                              f"(intentions: {', '.join(INTENTIONS)}; an empty list where none is)")
+        try:
+            semantics = category_semantics(category, tuple(parts), labels["intentions"], labels_path.name)
+        except ValueError as exc:
+            raise ObjectError(str(exc)) from exc
     extent = mesh.extents.max()
     if not 0.01 <= extent <= 1.0:
         raise ObjectError(f"{name}: {extent:.3g} across; meshes are read in metres (scale it)")
@@ -131,4 +151,4 @@ def load_user_object(mesh_path: Path, labels_path: Path | None = None, index: in
     mesh = mesh.copy()
     mesh.apply_transform(shift)
     return MeshObject(category, index, {}, (), tuple(parts), support, mesh=mesh, face_part=face_part.astype(int),
-                      source=str(mesh_path))
+                      source=str(mesh_path), semantics=semantics)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from afforddex_core.data.semantics import INTENTIONS, semantic_table
+from afforddex_core.data.semantics import INTENTIONS, CategorySemantics
 from afforddex_core.intention.directions import WORLD_AXES
 
 SYNTH_DIRECTIONS: tuple[str, ...] = ("up", "front", "back", "left", "right")
@@ -29,8 +29,8 @@ class GraspGroup:
         return np.asarray(WORLD_AXES[self.direction], dtype=float)
 
 
-def groups_for(category: str) -> list[GraspGroup]:
-    sem = semantic_table()[category]
+def groups_for(sem: CategorySemantics) -> list[GraspGroup]:
+    """Every (part, direction) group of a category whose part is meaningful for some intention."""
     parts = [p for p in sem.parts if any(p in sem.parts_for(i) for i in INTENTIONS)]
     return [GraspGroup(p, d, tuple(i for i in INTENTIONS if p in sem.parts_for(i)))
             for p in parts for d in SYNTH_DIRECTIONS]

@@ -10,6 +10,7 @@ import torch
 
 from afforddex_core.data.objects.instance import ObjectInstance
 from afforddex_core.data.objects.supports import support_pieces
+from afforddex_core.data.semantics import semantics_of
 from afforddex_core.data.synthesis.energy import EnergyWeights, GraspTarget
 from afforddex_core.data.synthesis.groups import GraspGroup, groups_for
 from afforddex_core.data.synthesis.hand_frames import grasp_frame
@@ -54,7 +55,7 @@ class HandModels:
 def object_groups(obj: ObjectInstance, count: int) -> list[GraspGroup]:
     """`count` groups of the object; consecutive instances of a category take consecutive groups, so the
     category's instances cover all of its groups between them."""
-    groups = groups_for(obj.category)
+    groups = groups_for(semantics_of(obj))
     start = obj.index * count
     return [groups[(start + k) % len(groups)] for k in range(min(count, len(groups)))]
 
