@@ -138,7 +138,9 @@ class GraspDispatch(Node):
             return
         self.get_logger().warning("stopping with a grasp under way: holding the arm where it is")
         self._hold_arm()
-        if self.follow is None and not self.arm_pub.wait_for_all_acked(Duration(seconds=1.0)):
+        if self.follow is not None:  # sent as a FollowJointTrajectory goal: no ack to wait for, so give DDS a moment
+            time.sleep(0.5)
+        elif not self.arm_pub.wait_for_all_acked(Duration(seconds=1.0)):
             self.get_logger().error("the arm's stop trajectory was not acknowledged within 1 s")
 
     def destroy_node(self) -> None:

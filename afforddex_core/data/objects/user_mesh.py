@@ -12,8 +12,9 @@ table must use its part names. A new category also says which parts each intenti
 
     {"category": "brick", "parts": ["body"], "face_parts": [0, ...],
      "intentions": {"use": [], "hold": ["body"], "lift": ["body"], "handover": ["body"]}}
- The object's signed distance is sampled on a grid from the exact mesh
-(open3d) and interpolated differentiably; MuJoCo collides with the convex hull of each part.
+
+The object's signed distance is sampled on a grid from the exact mesh (open3d) and interpolated
+differentiably; MuJoCo collides with the convex hull of each part.
 """
 
 from __future__ import annotations
