@@ -66,3 +66,19 @@ def test_the_development_folds_hold_out_different_categories():
     own = [set(unseen_categories(f)) - a_unseen for f in DEV_FOLDS]
     assert all(len(o) == 5 for o in own)
     assert len(set().union(*own)) == 5 * len(DEV_FOLDS)  # no category held out by two folds
+
+
+def test_users_objects_are_split_by_name_beside_the_built_ones():
+    """A scene index with users' meshes (`user_<file>`, of a known category or a new one) splits as the built objects
+    do: every fifth of a category's user objects tests; built objects keep their names and places."""
+    from afforddex_core.training.data import split_entries
+
+    index = ([{"object": f"mug_{i:03d}", "category": "mug"} for i in range(5)]
+             + [{"object": f"user_cup{i}", "category": "mug"} for i in range(5)]
+             + [{"object": "user_brick", "category": "brick"}] * 2)  # two scenes of one object
+    entries = split_entries(index)
+    assert ("mug", 3, "mug_003") in entries and ("mug", 4, "user_cup4") in entries and len(entries) == 11
+    s = make_split("open_set_a", entries)
+    assert set(s.test) == {"mug_004", "user_cup4"} and "user_brick" in s.train
+    built = [(c, i) for c, i, name in entries if not name.startswith("user")]
+    assert make_split("open_set_a", built).train == tuple(o for o in s.train if not o.startswith("user"))

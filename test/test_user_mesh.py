@@ -105,7 +105,8 @@ def test_a_user_mesh_builds_into_the_release(tmp_path, mug):
 
 
 def test_a_release_of_only_the_users_objects_of_a_new_category(tmp_path):
-    """`data build --meshes DIR --categories none`: the user's objects alone, a new category with its intentions."""
+    """`data build --meshes DIR --categories none`: the user's objects alone, a new category with its intentions; then
+    `data rebuild` and `train afm` on them."""
     box = trimesh.creation.box((0.05, 0.08, 0.12))
     meshes = tmp_path / "meshes"
     meshes.mkdir()
@@ -118,3 +119,11 @@ def test_a_release_of_only_the_users_objects_of_a_new_category(tmp_path):
     assert done.returncode == 0 and "1 objects made" in done.stdout, done.stdout + done.stderr
     record = json.loads((tmp_path / "out" / "objects" / "user_brick.json").read_text())
     assert record["grasps"] and all(set(g["intentions"]) <= {"hold", "lift", "handover"} for g in record["grasps"])
+    # and on to training, as a user would (the split named user objects by `<category>_<NNN>` before: a ValueError)
+    rebuilt = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "data", "rebuild", str(tmp_path / "out"),
+                              "--out", str(tmp_path / "scenes")], capture_output=True, text=True, timeout=300)
+    assert rebuilt.returncode == 0, rebuilt.stdout + rebuilt.stderr
+    trained = subprocess.run([sys.executable, "-m", "afforddex_ros.cli", "train", "afm", "--data", str(tmp_path / "scenes"),
+                              "--out", str(tmp_path / "afm"), "--epochs", "1", "--threads", "1"], capture_output=True,
+                             text=True, timeout=300)
+    assert trained.returncode == 0 and (tmp_path / "afm" / "model.pt").is_file(), trained.stdout + trained.stderr

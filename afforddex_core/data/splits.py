@@ -54,17 +54,19 @@ def unseen_categories(name: str) -> tuple[str, ...]:
     return (*_table()[key]["unseen"], *set_aside_categories(key))
 
 
-def make_split(name: str, objects: list[tuple[str, int]]) -> Split:
-    """Split (category, index) objects; names are f'{category}_{index:03d}'."""
+def make_split(name: str, objects: list[tuple[str, int]] | list[tuple[str, int, str]]) -> Split:
+    """Split objects given as (category, index), named f'{category}_{index:03d}', or as (category, index, name)
+    for objects named otherwise (users' meshes, `user_<file>`, indexed among their category's)."""
     unseen, aside = set(unseen_categories(name)), set(set_aside_categories(name))
     every = int(_table()["test_every"])
     train, test = [], []
-    for category, index in sorted(objects):
-        obj = f"{category}_{index:03d}"
+    for entry in sorted(objects):
+        category, index = entry[0], entry[1]
+        obj = entry[2] if len(entry) > 2 else f"{category}_{index:03d}"
         if category in aside:
             continue
         if category in unseen:
-            one_shot = name.startswith("one_shot") and index == min(i for c, i in objects if c == category)
+            one_shot = name.startswith("one_shot") and index == min(e[1] for e in objects if e[0] == category)
             (train if one_shot else test).append(obj)
         else:
             (test if index % every == every - 1 else train).append(obj)

@@ -10,6 +10,7 @@ seen categories; the unseen categories' objects are never loaded in training.
 from __future__ import annotations
 
 import hashlib
+from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -27,8 +28,23 @@ from afforddex_core.training.shape_augment import ShapeAugment
 
 def dataset_split(root: Path, split: str) -> tuple[Split, list[dict]]:
     index = read_scene_index(root)
-    objects = sorted({(s["category"], int(s["object"].rsplit("_", 1)[1])) for s in index})
-    return make_split(split, objects), index
+    return make_split(split, split_entries(index)), index
+
+
+def split_entries(index: list[dict]) -> list[tuple[str, int, str]]:
+    """(category, index, name) of every object of a scene index. A built object's name is `<category>_<NNN>`; a
+    user mesh's (`user_<file>`, or any other) gets its place among its category's such objects, by name, so that
+    the split's every-n-th rule holds out some of the user's objects too."""
+    categories = {s["object"]: s["category"] for s in index}
+    entries, others = [], defaultdict(list)
+    for name, category in categories.items():
+        head, _, number = name.rpartition("_")
+        if head == category and number.isdigit():
+            entries.append((category, int(number), name))
+        else:
+            others[category].append(name)
+    entries += [(category, k, name) for category, names in others.items() for k, name in enumerate(sorted(names))]
+    return sorted(entries)
 
 
 def data_hash(root: Path) -> str:
