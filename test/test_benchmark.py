@@ -170,6 +170,8 @@ def test_eval_scenes_take_a_splits_objects_or_all_of_a_scene_directory(scenes):
         eval_scenes(data, "open_set_a", "all", 2, offset=2)
     with pytest.raises(ValueError, match="objects must be"):
         eval_scenes(data, "open_set_a", "train", 1)
+    with pytest.raises(ValueError, match="holds no scene with grasps of open_set_a's unseen-category test objects"):
+        eval_scenes(data, "open_set_a", "unseen", 1000, offset=999)  # none chosen: refused, not a NaN table
 
 
 def test_method_and_split_names():

@@ -116,13 +116,20 @@ def eval_scenes(data: str | Path, split: str, objects: str, stride: int, offset:
     for s in index:  # the first scene of each chosen object
         if s["object"] in chosen and s["object"] not in first and s["grasps"] > 0:
             first[s["object"]] = s
-    return [first[o] for o in sorted(first)][offset::stride]
+    chosen_scenes = [first[o] for o in sorted(first)][offset::stride]
+    if not chosen_scenes:
+        what = {"unseen": "unseen-category test", "val": "seen-category test", "all": ""}[objects]
+        raise ValueError(f"{data} holds no scene with grasps of {split}'s {what} objects".replace("  ", " ")
+                         + (f" ({len(chosen)} such objects)" if objects != "all" else "")
+                         + ("; --objects all evaluates every object of a scene directory" if objects != "all" else ""))
+    return chosen_scenes
 
 
 def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callable[[str], None] = print,
              optimize: OptimizeConfig | None = None, evaluator_path: Path | None = None) -> dict:
     """`evaluator_path`: a trained evaluator, for FID and R-precision (None: without them)."""
     torch.manual_seed(cfg.seed)
+    scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride, cfg.offset)  # before any model is loaded
     afm, _ = load_model(afm_path, kind="afm", role="the AFM")
     nets = {} if cfg.affordance_only else {name: load_model(p, kind="gfm", role=name)[0] for name, p in gfms.items()}
     text = get_text_encoder("minilm")
@@ -138,7 +145,6 @@ def evaluate(cfg: EvalConfig, afm_path: Path, gfms: dict[str, Path], log: Callab
     if cfg.compiled:
         for net in nets.values():
             net.compile_velocity()
-    scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride, cfg.offset)
     ious: list[float] = []
     part_ious: list[float] = []  # the ground-truth part mask as a predictor: an oracle reference
     map_groups: list[tuple[str, str]] = []  # each map's category and part, for the per-category figures
