@@ -7,6 +7,7 @@ import json
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from rosbags.rosbag2 import Reader
@@ -53,16 +54,18 @@ def test_a_demo_stopped_by_sigterm_stops_its_nodes_and_writes_its_report(tmp_pat
     the report was lost)."""
     demo = subprocess.Popen([sys.executable, "-m", "afforddex_ros.cli", "demo", "--out", str(tmp_path)], cwd=REPO,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    lines = []
-    for line in demo.stdout:  # wait until the suite's nodes are up
-        lines.append(line)
-        if "suite up" in line:
-            break
-    children = subprocess.run(["ps", "-o", "pid=", "--ppid", str(demo.pid)], capture_output=True, text=True).stdout
-    pids = [int(p) for p in children.split()]
-    assert len(pids) >= 6, "".join(lines)
+    def children() -> list[int]:
+        ps = subprocess.run(["ps", "-o", "pid=", "--ppid", str(demo.pid)], capture_output=True, text=True).stdout
+        return [int(p) for p in ps.split()]
+
+    deadline = time.monotonic() + 120
+    while len(children()) < 6 and time.monotonic() < deadline and demo.poll() is None:  # the suite's nodes started
+        time.sleep(0.2)
+    pids = children()
+    assert len(pids) >= 6, pids
+    time.sleep(2.0)  # the nodes are loading their models: a stop must reach them there too
     demo.send_signal(signal.SIGTERM)
-    out = "".join(lines) + demo.communicate(timeout=120)[0]
+    out = demo.communicate(timeout=120)[0]
     assert demo.returncode == 128 + signal.SIGTERM, out[-5000:]
     assert "demo failed: stopped by SIGTERM" in out, out[-5000:]
     report = json.loads((next(tmp_path.glob("run_*")) / "report.json").read_text())
