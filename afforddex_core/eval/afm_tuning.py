@@ -160,9 +160,7 @@ def tune(cfg: TuneConfig, afm_path: Path, log: Callable[[str], None] = print) ->
     afm, _ = load_model(afm_path, kind="afm", role="tune-afm scores an AFM")
     own = afm.cfg
     afm.cfg = replace(own, mean_map=cfg.mean_map)  # the sampler scored; the own settings' row keeps own calibration
-    scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride)
-    if not scenes:
-        raise ValueError(f"split {cfg.split!r} has no {cfg.objects} test objects with grasps in {cfg.data}")
+    scenes = eval_scenes(cfg.data, cfg.split, cfg.objects, cfg.stride)  # refuses an empty choice itself
     temperatures = tuple(dict.fromkeys((*cfg.temperatures, own.temperature)))
     levels = tuple(sorted({*cfg.levels, own.calibration_level}))
     neighbours = tuple(sorted({*cfg.neighbours, own.smoothing_neighbours}))

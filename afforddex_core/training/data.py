@@ -43,8 +43,7 @@ def split_entries(index: list[dict]) -> list[tuple[str, int, str]]:
             entries.append((category, int(number), name))
         else:
             others[category].append(name)
-    entries += [(category, k, name) for category, names in others.items() for k, name in enumerate(sorted(names))]
-    return sorted(entries)
+    return entries + [(category, k, name) for category, names in others.items() for k, name in enumerate(sorted(names))]
 
 
 def data_hash(root: Path) -> str:
